@@ -25,7 +25,7 @@ ir_total() { # callgrind's total instruction count of: gripd-bench --count $2
 
 for real in double float; do
 	dir=$root/$real
-	cmake -S "$top" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DGRIPD_REAL=$real -DGRIPD_WERROR=ON \
+	cmake -S "$top" -B "$dir" ${GRIPD_SHARED_DIR:+-DGRIPD_SHARED_DIR=$GRIPD_SHARED_DIR} -DCMAKE_BUILD_TYPE=Release -DGRIPD_REAL=$real -DGRIPD_WERROR=ON \
 		-DGRIPD_BUILD_TESTS=OFF >"$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
 	cmake --build "$dir" -j "$jobs" --target gripd-bench >"$dir.build.log" 2>&1 ||
 		{ tail -n 50 "$dir.build.log"; exit 1; }

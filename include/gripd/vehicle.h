@@ -1,4 +1,4 @@
-/* The observer's vehicle model: parameters, Dugoff tyre, four-wheel dynamics
+/* The observer's vehicle model: parameters, tyres, four-wheel dynamics
  * in (Vg, yaw rate, sideslip) and the model inputs derived from ESP signals.
  * Equations and their derivation: docs/model.md. */
 #ifndef GRIPD_VEHICLE_H
@@ -25,6 +25,14 @@ enum vehicle_drive {
 	VEHICLE_DRIVE_INVALID = -1
 };
 
+/* The steady-state lateral tyre curve (docs/model.md, "Lateral tyre force"). */
+enum vehicle_tyre {
+	VEHICLE_TYRE_ALGEBRAIC = 0, /* c tan a / (1 + |c tan a / (mu Fz)|^n)^(1/n) */
+	VEHICLE_TYRE_DUGOFF,        /* the paper's: linear to mu Fz / 2 */
+	VEHICLE_TYRE_X_MAX,
+	VEHICLE_TYRE_INVALID = -1
+};
+
 #define VEHICLE_G_MPS2 GD_R(9.80665) /* standard gravity */
 
 /* Everything the model needs to know about the car.  Defaults (see
@@ -42,6 +50,8 @@ struct vehicle_params {
 	gd_real c_rear_npr;               /* 55000: cornering stiffness per rear tyre, N/rad */
 	gd_real c_load_sens;              /* 0.5: dC/C per dFz/Fz0 (0: C independent of load) */
 	gd_real relax_len_m;              /* 0.40: tyre relaxation length */
+	gd_real tyre_shape;               /* 3: the algebraic curve's n (1..10), unitless */
+	enum vehicle_tyre tyre;           /* ALGEBRAIC (next to drive: no padding) */
 	enum vehicle_drive drive;         /* FWD */
 	gd_real awd_front_share;          /* 0.5: share of drive force on the front axle (AWD) */
 	gd_real brake_front_share;        /* 0.70: share of brake force on the front axle */
@@ -60,6 +70,15 @@ int vehicle_params_validate(const struct vehicle_params *p, const char **ret_fie
  * slip angle and the available grip mu*Fz (N).  Linear (c tan a) while
  * |c tan a| <= mu Fz / 2, tends to mu Fz; 0 at tan a = 0; odd in tan a. */
 gd_real vehicle_dugoff_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n);
+
+/* The algebraic saturation curve, N: Fy = c tan a / (1 + |c tan a / (mu Fz)|^n)^(1/n)
+ * for shape n >= 1.  Slope c at a = 0 and the curve departs from it only as
+ * |tan a|^(n+1); tends to mu Fz, monotonic, odd in tan a; 0 if mu Fz <= 0. */
+gd_real vehicle_algebraic_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n, gd_real n);
+
+/* The lateral force of the tyre p selects (p->tyre, p->tyre_shape), N. */
+gd_real vehicle_tyre_fy(const struct vehicle_params *p, gd_real c_npr, gd_real tan_alpha,
+                        gd_real mu_fz_n);
 
 /* The model state in physical units. */
 struct vehicle_state {

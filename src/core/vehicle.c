@@ -1,4 +1,4 @@
-/* The observer's vehicle model: Dugoff tyres, four-wheel dynamics, inputs
+/* The observer's vehicle model: tyres (algebraic or Dugoff), four-wheel dynamics, inputs
  * from ESP signals.  Every equation is derived in docs/model.md. */
 #include "gripd/vehicle.h"
 
@@ -21,6 +21,8 @@ void vehicle_params_defaults(struct vehicle_params *ret_p)
 	ret_p->c_rear_npr = GD_R(55000.0);
 	ret_p->c_load_sens = GD_R(0.5);
 	ret_p->relax_len_m = GD_R(0.40);
+	ret_p->tyre = VEHICLE_TYRE_ALGEBRAIC;
+	ret_p->tyre_shape = GD_R(3.0);
 	ret_p->drive = VEHICLE_DRIVE_FWD;
 	ret_p->awd_front_share = GD_R(0.5);
 	ret_p->brake_front_share = GD_R(0.70);
@@ -61,6 +63,10 @@ int vehicle_params_validate(const struct vehicle_params *p, const char **ret_fie
 		bad = "c_load_sens";
 	else if (!in_range(p->relax_len_m, GD_R(0.01), GD_R(5.0)))
 		bad = "relax_len_m";
+	else if (p->tyre < 0 || p->tyre >= VEHICLE_TYRE_X_MAX)
+		bad = "tyre";
+	else if (!in_range(p->tyre_shape, GD_R(1.0), GD_R(10.0)))
+		bad = "tyre_shape";
 	else if (p->drive < 0 || p->drive >= VEHICLE_DRIVE_X_MAX)
 		bad = "drive";
 	else if (!in_range(p->awd_front_share, GD_R(0.0), GD_R(1.0)))
@@ -85,6 +91,16 @@ gd_real vehicle_dugoff_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n)
 	return vehicle_model_dugoff(c_npr, tan_alpha, mu_fz_n);
 }
 
+gd_real vehicle_algebraic_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n, gd_real n)
+{
+	return vehicle_model_algebraic(c_npr, tan_alpha, mu_fz_n, n);
+}
+
+gd_real vehicle_tyre_fy(const struct vehicle_params *p, gd_real c_npr, gd_real tan_alpha,
+                        gd_real mu_fz_n)
+{
+	return vehicle_model_tyre(p, c_npr, tan_alpha, mu_fz_n);
+}
 
 void vehicle_sincos(gd_real a, gd_real *ret_s, gd_real *ret_c)
 {

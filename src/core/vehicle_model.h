@@ -25,6 +25,61 @@ static inline gd_real vehicle_model_dugoff(gd_real c_npr, gd_real tan_alpha, gd_
 	return lin > 0 ? out : -out;
 }
 
+/* Beyond this grip use u = |c tan a| / (mu Fz) the algebraic curve is mu Fz to
+ * within u^-n / n < 1e-9 (n >= 3), and u^n could overflow float. */
+#define VEHICLE_MODEL_ALGEBRAIC_U_MAX GD_R(1000.0)
+
+/* (1 + v)^(-1/3) for v in [0, 1]: a cubic fitted at Chebyshev nodes (error
+ * 2.6e-4), then two Newton steps on y^-3 = 1 + v (error below 4e-14).  A
+ * tenth of cbrt's cost, and it runs four times per sigma point. */
+static inline gd_real vehicle_model_inv_cbrt_1p(gd_real v)
+{
+	gd_real a = GD_R(1.0) + v;
+	gd_real y = GD_R(0.99973932) + v * (GD_R(-0.3241182) + v * (GD_R(0.16757742) +
+	            v * GD_R(-0.04969116)));
+
+	y = y * (GD_R(4.0) - a * y * y * y) * GD_R(1.0 / 3.0);
+	y = y * (GD_R(4.0) - a * y * y * y) * GD_R(1.0 / 3.0);
+	return y;
+}
+
+static inline gd_real vehicle_model_algebraic(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n,
+                                              gd_real n)
+{
+	/* lin / (1 + u^n)^(1/n).  n = 3, the default, without libm: for u <= 1
+	 * lin (1 + u^3)^(-1/3), beyond it mu Fz (1 + u^-3)^(-1/3), so that the
+	 * root is only ever taken in [1, 2].  n = 2 by sqrt, others by pow. */
+	gd_real lin = c_npr * tan_alpha;
+	gd_real mag = GD_FABS(lin);
+	gd_real u, w, out;
+
+	if (!(mu_fz_n > GD_R(0.0)))
+		return GD_R(0.0); /* wheel lifted */
+	if (mag >= VEHICLE_MODEL_ALGEBRAIC_U_MAX * mu_fz_n)
+		return lin > 0 ? mu_fz_n : -mu_fz_n;
+	if (n == GD_R(3.0)) {
+		if (mag <= mu_fz_n) {
+			u = mag / mu_fz_n;
+			return lin * vehicle_model_inv_cbrt_1p(u * u * u);
+		}
+		w = mu_fz_n / mag;
+		out = mu_fz_n * vehicle_model_inv_cbrt_1p(w * w * w);
+		return lin > 0 ? out : -out;
+	}
+	u = mag / mu_fz_n;
+	if (n == GD_R(2.0))
+		return lin / GD_SQRT(GD_R(1.0) + u * u);
+	return lin / GD_POW(GD_R(1.0) + GD_POW(u, n), GD_R(1.0) / n);
+}
+
+static inline gd_real vehicle_model_tyre(const struct vehicle_params *p, gd_real c_npr,
+                                         gd_real tan_alpha, gd_real mu_fz_n)
+{
+	if (p->tyre == VEHICLE_TYRE_DUGOFF)
+		return vehicle_model_dugoff(c_npr, tan_alpha, mu_fz_n);
+	return vehicle_model_algebraic(c_npr, tan_alpha, mu_fz_n, p->tyre_shape);
+}
+
 /* Taylor series to a^9 / a^10: below 0.5 rad the truncation error is under
  * 2e-11, far below float's resolution and the model's accuracy; each is
  * exactly odd / even, which keeps the model's mirror symmetry exact.  Inline:
@@ -69,17 +124,17 @@ static inline void vehicle_model_tyre_forces(const struct vehicle_params *p, con
 
 	/* tan(alpha) = tan(delta - atan(w/u)) = (tan delta u - w) / (u + tan delta w) */
 	t = (td * u_l - w_f) / vehicle_model_max(u_l + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	ret_fy_ss_n[VEHICLE_WHEEL_11] = vehicle_model_dugoff(in->c_npr[VEHICLE_WHEEL_11], t,
-	                                                  mu * in->fz_n[VEHICLE_WHEEL_11]);
+	ret_fy_ss_n[VEHICLE_WHEEL_11] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_11], t,
+	                                                mu * in->fz_n[VEHICLE_WHEEL_11]);
 	t = (td * u_r - w_f) / vehicle_model_max(u_r + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	ret_fy_ss_n[VEHICLE_WHEEL_12] = vehicle_model_dugoff(in->c_npr[VEHICLE_WHEEL_12], t,
-	                                                  mu * in->fz_n[VEHICLE_WHEEL_12]);
+	ret_fy_ss_n[VEHICLE_WHEEL_12] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_12], t,
+	                                                mu * in->fz_n[VEHICLE_WHEEL_12]);
 	t = -w_r / vehicle_model_max(u_l, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	ret_fy_ss_n[VEHICLE_WHEEL_21] = vehicle_model_dugoff(in->c_npr[VEHICLE_WHEEL_21], t,
-	                                                  mu * in->fz_n[VEHICLE_WHEEL_21]);
+	ret_fy_ss_n[VEHICLE_WHEEL_21] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_21], t,
+	                                                mu * in->fz_n[VEHICLE_WHEEL_21]);
 	t = -w_r / vehicle_model_max(u_r, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	ret_fy_ss_n[VEHICLE_WHEEL_22] = vehicle_model_dugoff(in->c_npr[VEHICLE_WHEEL_22], t,
-	                                                  mu * in->fz_n[VEHICLE_WHEEL_22]);
+	ret_fy_ss_n[VEHICLE_WHEEL_22] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_22], t,
+	                                                mu * in->fz_n[VEHICLE_WHEEL_22]);
 }
 
 /* Body-frame resultant of the wheel forces fy (lateral, wheel frame) and the

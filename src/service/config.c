@@ -848,7 +848,7 @@ static int read_output(struct reader *r, const struct ini_section *s, struct con
 }
 
 /* [Vehicle] and [Tuning]: one key per field, value in the field's unit. */
-enum field_kind { F_REAL, F_BOOL_INT, F_DRIVE };
+enum field_kind { F_REAL, F_BOOL_INT, F_DRIVE, F_TYRE };
 
 struct field {
 	const char *key;
@@ -870,6 +870,8 @@ static const struct field vehicle_fields[] = {
 	VF("CorneringStiffnessRear", c_rear_npr, 100.0, 1e7),
 	VF("CorneringStiffnessLoadSensitivity", c_load_sens, 0.0, 1.0),
 	VF("RelaxationLength", relax_len_m, 0.0, 10.0),
+	VF("TyreShape", tyre_shape, 1.0, 10.0),
+	{ "TyreModel", offsetof(struct vehicle_params, tyre), F_TYRE, 0, 0 },
 	{ "Drive", offsetof(struct vehicle_params, drive), F_DRIVE, 0, 0 },
 	VF("AWDFrontShare", awd_front_share, 0.0, 1.0),
 	VF("BrakeFrontShare", brake_front_share, 0.0, 1.0),
@@ -905,8 +907,8 @@ static const struct field tuning_fields[] = {
  * without a key here fails the build instead of being silently unset. */
 #define ROUND_UP(n, a) (((n) + (a) - 1u) / (a) * (a))
 _Static_assert(sizeof(struct vehicle_params) ==
-		       ROUND_UP((ARRAY_SIZE(vehicle_fields) - 1u) * sizeof(gd_real) +
-					sizeof(enum vehicle_drive),
+		       ROUND_UP((ARRAY_SIZE(vehicle_fields) - 2u) * sizeof(gd_real) +
+					sizeof(enum vehicle_drive) + sizeof(enum vehicle_tyre),
 				_Alignof(struct vehicle_params)),
 	       "struct vehicle_params has a field without a [Vehicle] key");
 _Static_assert(sizeof(struct observer_tuning) ==
@@ -947,6 +949,20 @@ static int read_field(struct reader *r, const char *sec, const struct field *f, 
 			*(enum vehicle_drive *)(void *)p = VEHICLE_DRIVE_AWD;
 		else
 			return ini_entry_error(r->ini, e, r->err, "expected fwd, rwd or awd, got '%s'",
+					       e->value);
+		return 0;
+	}
+	case F_TYRE: {
+		const struct ini_entry *e = ini_get(r->ini, sec, f->key);
+
+		if (!e)
+			return 0;
+		if (strcasecmp(e->value, "algebraic") == 0)
+			*(enum vehicle_tyre *)(void *)p = VEHICLE_TYRE_ALGEBRAIC;
+		else if (strcasecmp(e->value, "dugoff") == 0)
+			*(enum vehicle_tyre *)(void *)p = VEHICLE_TYRE_DUGOFF;
+		else
+			return ini_entry_error(r->ini, e, r->err, "expected algebraic or dugoff, got '%s'",
 					       e->value);
 		return 0;
 	}

@@ -527,15 +527,18 @@ def chicane_table(m, scenario):
 
 
 def mode_table(args, work):
-    d = estimate(args, args.scenario, work, {})
+    d = estimate(args, args.scenario, work, dict(kv.split("=", 1) for kv in args.set))
     m = metrics(d, args.scenario)
     print("gripsim %s (seed %d) -> candump log -> gripd --input (offline mode, nominal "
           "parameters of %s) -> estimate frames decoded with cantools, against the truth "
           "(%d samples)\n" % (args.scenario, args.seed, os.path.basename(args.nominal), m["n"]))
     print("\n".join(chicane_table(m, args.scenario)))
     print()
-    print("μ RMSE from the start of lateral excitation (t = %.2f s): %.3f"
-          % (m["t_excite"], m["mu_rmse_exc"]))
+    if m["t_excite"] is None:
+        print("no lateral excitation in this run")
+    else:
+        print("μ RMSE from the start of lateral excitation (t = %.2f s): %.3f"
+              % (m["t_excite"], m["mu_rmse_exc"]))
     print("time-averaged NIS %.2f (95 %% band [%.3f, %.3f])"
           % (m["nis_mean"], m["nis_lo"], m["nis_hi"]))
     bad = 0

@@ -95,13 +95,99 @@ static void test_dugoff_linear_and_saturating(void **state)
 	}
 }
 
+/* Fy / (mu Fz) of the algebraic curve computed the long way, in double */
+static double algebraic_ref(double u, double n)
+{
+	return u / pow(1.0 + pow(u, n), 1.0 / n);
+}
+
+static void test_algebraic_linear_start_and_saturating(void **state)
+{
+	const gd_real c = GD_R(60000.0), fz = GD_R(4000.0), mu = GD_R(0.9);
+	const gd_real mufz = mu * fz;
+	const gd_real shapes[] = { GD_R(1.5), GD_R(2.0), GD_R(3.0), GD_R(4.5) };
+	gd_real h = GD_R(1e-4), slope, prev, f;
+	size_t i;
+	double t;
+
+	(void)state;
+	for (i = 0; i < sizeof(shapes) / sizeof(shapes[0]); i++) {
+		gd_real n = shapes[i];
+
+		/* exactly 0 at zero slip, odd, slope c */
+		assert_true(vehicle_algebraic_fy(c, GD_R(0.0), mufz, n) == GD_R(0.0));
+		assert_true(vehicle_algebraic_fy(c, GD_R(0.3), mufz, n) ==
+		            -vehicle_algebraic_fy(c, GD_R(-0.3), mufz, n));
+		/* (the secant over +-h is below c by the curve's own u^n / n) */
+		slope = (vehicle_algebraic_fy(c, h, mufz, n) - vehicle_algebraic_fy(c, -h, mufz, n)) /
+		        (GD_R(2.0) * h);
+		assert_true(fabs((double)slope / (double)c - 1.0) <
+		            REL_TOL * 10 + pow((double)(c * h / mufz), (double)n) / (double)n);
+		/* the published form at a few grip uses (the n = 2, 3 fast paths too) */
+		for (t = 0.1; t < 5.0; t *= 1.7) {
+			double ta = t * (double)mufz / (double)c;
+
+			f = vehicle_algebraic_fy(c, (gd_real)ta, mufz, n);
+			assert_true(fabs((double)f / (double)mufz - algebraic_ref(t, (double)n)) <
+			            REL_TOL * 10);
+		}
+		/* monotone (to the last rounding: near mu Fz single precision
+		 * resolves 2e-4 N), below mu Fz, tending to it, exactly mu Fz far out */
+		prev = GD_R(0.0);
+		for (t = 0.001; t < 100.0; t *= 1.2) {
+			f = vehicle_algebraic_fy(c, (gd_real)t, mufz, n);
+			assert_true(f >= prev - GD_R(2.0) * GD_EPS * mufz);
+			assert_true(f <= mufz);
+			prev = f;
+		}
+		assert_true((double)mufz - (double)prev < 1e-3 * (double)mufz);
+		assert_true(vehicle_algebraic_fy(c, GD_R(1e6), mufz, n) == mufz);
+		/* a lifted wheel carries nothing, whatever the slip */
+		assert_true(vehicle_algebraic_fy(c, GD_R(0.1), GD_R(0.0), n) == GD_R(0.0));
+	}
+	/* n = 3: at half the grip the curve has given up 4 % of the linear force
+	 * (Dugoff nothing), at u = 1 it is 2^(-1/3) mu Fz (Dugoff 0.75) */
+	f = vehicle_algebraic_fy(c, GD_R(0.5) * mufz / c, mufz, GD_R(3.0));
+	assert_true(fabs((double)f / (double)mufz - 0.5 / cbrt(1.125)) < REL_TOL * 10);
+	assert_true((double)f / (double)mufz < 0.49);
+	f = vehicle_algebraic_fy(c, mufz / c, mufz, GD_R(3.0));
+	assert_true(fabs((double)f / (double)mufz - 1.0 / cbrt(2.0)) < REL_TOL * 10);
+}
+
+static void test_tyre_selects_the_curve(void **state)
+{
+	struct vehicle_params p;
+	const gd_real c = GD_R(60000.0), mufz = GD_R(3600.0), ta = GD_R(0.05);
+
+	(void)state;
+	vehicle_params_defaults(&p);
+	assert_int_equal(p.tyre, VEHICLE_TYRE_ALGEBRAIC);
+	assert_true(vehicle_tyre_fy(&p, c, ta, mufz) == vehicle_algebraic_fy(c, ta, mufz, p.tyre_shape));
+	p.tyre = VEHICLE_TYRE_DUGOFF;
+	assert_true(vehicle_tyre_fy(&p, c, ta, mufz) == vehicle_dugoff_fy(c, ta, mufz));
+	assert_true(vehicle_tyre_fy(&p, c, ta, mufz) !=
+	            vehicle_algebraic_fy(c, ta, mufz, p.tyre_shape));
+	/* out of range: named */
+	{
+		const char *field = NULL;
+
+		p.tyre = VEHICLE_TYRE_X_MAX;
+		assert_int_equal(vehicle_params_validate(&p, &field), -EINVAL);
+		assert_string_equal(field, "tyre");
+		vehicle_params_defaults(&p);
+		p.tyre_shape = GD_R(0.5);
+		assert_int_equal(vehicle_params_validate(&p, &field), -EINVAL);
+		assert_string_equal(field, "tyre_shape");
+	}
+}
+
 /* ---- independent formulation: body-frame vx, vy, r with RK4 ---------------- */
 
 struct indep {
 	double vx, vy, r, fy[4];
 };
 
-/* derivatives with the same tyre (vehicle_dugoff_fy) and the same inputs,
+/* derivatives with the same tyre (vehicle_tyre_fy) and the same inputs,
  * everything else written from scratch: wheel positions, atan2 slip angles,
  * rotation of each wheel's force into the body frame, r x F moments */
 static void indep_deriv(const struct vehicle_params *p, const struct vehicle_inputs *in, double mu,
@@ -118,8 +204,8 @@ static void indep_deriv(const struct vehicle_params *p, const struct vehicle_inp
 	for (w = 0; w < 4; w++) {
 		double ux = s->vx - py[w] * s->r, uy = s->vy + px[w] * s->r;
 		double alpha = delta[w] - atan2(uy, ux);
-		double fss = (double)vehicle_dugoff_fy(in->c_npr[w], (gd_real)tan(alpha),
-		                                       (gd_real)(mu * (double)in->fz_n[w]));
+		double fss = (double)vehicle_tyre_fy(p, in->c_npr[w], (gd_real)tan(alpha),
+		                                     (gd_real)(mu * (double)in->fz_n[w]));
 		double fxw = (double)in->fx_n[w], fyw = s->fy[w];
 		double bx = fxw * cos(delta[w]) - fyw * sin(delta[w]);
 		double by = fxw * sin(delta[w]) + fyw * cos(delta[w]);
@@ -173,7 +259,7 @@ struct cmp {
 	double max_beta, max_r, max_fy;     /* largest values */
 };
 
-static void compare_run(double dt, struct cmp *c)
+static void compare_run(double dt, enum vehicle_tyre tyre, struct cmp *c)
 {
 	struct vehicle_params p;
 	struct vehicle_state x;
@@ -182,6 +268,7 @@ static void compare_run(double dt, struct cmp *c)
 	int k, w, steps = (int)(3.0 / dt + 0.5);
 
 	vehicle_params_defaults(&p);
+	p.tyre = tyre;
 	memset(&x, 0, sizeof(x));
 	memset(&s, 0, sizeof(s));
 	memset(c, 0, sizeof(*c));
@@ -213,18 +300,17 @@ static void compare_run(double dt, struct cmp *c)
 			c->max_fy = fmax(c->max_fy, fabs(s.fy[w]));
 		}
 	}
-	print_message("dt %.1e: max |beta| %.4f rad err %.2e; max |r| %.3f err %.2e; v err %.2e; "
+	print_message("%s dt %.1e: max |beta| %.4f rad err %.2e; max |r| %.3f err %.2e; v err %.2e; "
 	              "max |Fy| %.0f N err %.2f N\n",
-	              dt, c->max_beta, c->beta, c->max_r, c->r, c->v, c->max_fy, c->fy);
+	              tyre == VEHICLE_TYRE_DUGOFF ? "dugoff" : "algebraic", dt, c->max_beta, c->beta, c->max_r, c->r, c->v, c->max_fy, c->fy);
 }
 
-static void test_model_matches_body_frame(void **state)
+static void model_matches_body_frame(enum vehicle_tyre tyre)
 {
 	struct cmp a, b;
 
-	(void)state;
-	compare_run(1e-3, &a);
-	compare_run(0.5e-3, &b);
+	compare_run(1e-3, tyre, &a);
+	compare_run(0.5e-3, tyre, &b);
 	/* the manoeuvre is not trivial ... */
 	assert_true(a.max_beta > 0.01);
 	assert_true(a.max_r > 0.2);
@@ -241,6 +327,13 @@ static void test_model_matches_body_frame(void **state)
 	assert_true(b.r < 0.6 * a.r);
 	assert_true(b.fy < 0.6 * a.fy);
 #endif
+}
+
+static void test_model_matches_body_frame(void **state)
+{
+	(void)state;
+	model_matches_body_frame(VEHICLE_TYRE_ALGEBRAIC);
+	model_matches_body_frame(VEHICLE_TYRE_DUGOFF);
 }
 
 /* Linear single-track steady state (textbook, e.g. Gillespie ch. 6): with
@@ -430,6 +523,8 @@ int main(void)
 		cmocka_unit_test(test_defaults_valid),
 		cmocka_unit_test(test_validation_names_field),
 		cmocka_unit_test(test_dugoff_linear_and_saturating),
+		cmocka_unit_test(test_algebraic_linear_start_and_saturating),
+		cmocka_unit_test(test_tyre_selects_the_curve),
 		cmocka_unit_test(test_model_matches_body_frame),
 		cmocka_unit_test(test_steady_state_single_track),
 		cmocka_unit_test(test_mirror_exact),
