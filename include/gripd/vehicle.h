@@ -95,6 +95,7 @@ struct vehicle_inputs {
 	gd_real sin_delta, cos_delta, tan_delta;
 	gd_real fz_n[VEHICLE_WHEEL_N];    /* vertical loads, >= 0 */
 	gd_real c_npr[VEHICLE_WHEEL_N];   /* cornering stiffness at that load */
+	gd_real inv_fz_n[VEHICLE_WHEEL_N]; /* 1 / fz_n, 1/N (0 for a lifted wheel) */
 	gd_real fx_n[VEHICLE_WHEEL_N];    /* longitudinal force in each wheel's frame */
 	gd_real fx_body_x_n, fx_body_y_n; /* the fx_n's body-frame X and Y, N */
 	gd_real fx_body_mz_nm;            /* and their yaw moment about the CG, N m */

@@ -93,13 +93,15 @@ gd_real vehicle_dugoff_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n)
 
 gd_real vehicle_algebraic_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n, gd_real n)
 {
-	return vehicle_model_algebraic(c_npr, tan_alpha, mu_fz_n, n);
+	return vehicle_model_algebraic(c_npr, tan_alpha, mu_fz_n,
+	                               mu_fz_n > GD_R(0.0) ? GD_R(1.0) / mu_fz_n : GD_R(0.0), n);
 }
 
 gd_real vehicle_tyre_fy(const struct vehicle_params *p, gd_real c_npr, gd_real tan_alpha,
                         gd_real mu_fz_n)
 {
-	return vehicle_model_tyre(p, c_npr, tan_alpha, mu_fz_n);
+	return vehicle_model_tyre(p, c_npr, tan_alpha, mu_fz_n,
+	                          mu_fz_n > GD_R(0.0) ? GD_R(1.0) / mu_fz_n : GD_R(0.0));
 }
 
 void vehicle_sincos(gd_real a, gd_real *ret_s, gd_real *ret_c)
@@ -154,6 +156,8 @@ void vehicle_inputs_compute(const struct vehicle_params *p, gd_real steer_wheel_
 			ret_in->fz_n[w] = GD_R(0.0); /* wheel lifted */
 		c = c0 * (GD_R(1.0) + p->c_load_sens * (ret_in->fz_n[w] / fz0 - GD_R(1.0)));
 		ret_in->c_npr[w] = GD_FMAX(c, GD_R(0.05) * c0);
+		ret_in->inv_fz_n[w] = ret_in->fz_n[w] > GD_R(0.0) ? GD_R(1.0) / ret_in->fz_n[w]
+		                                                  : GD_R(0.0);
 	}
 
 	/* driving: the drive layout; braking: the brake balance */

@@ -25,59 +25,62 @@ static inline gd_real vehicle_model_dugoff(gd_real c_npr, gd_real tan_alpha, gd_
 	return lin > 0 ? out : -out;
 }
 
-/* Beyond this grip use u = |c tan a| / (mu Fz) the algebraic curve is mu Fz to
- * within u^-n / n < 1e-9 (n >= 3), and u^n could overflow float. */
+/* Beyond this grip use u = |c tan a| / (mu Fz) the algebraic curve (n != 3)
+ * is mu Fz to within u^-n / n < 1e-9 (n >= 3), and u^n could overflow float. */
 #define VEHICLE_MODEL_ALGEBRAIC_U_MAX GD_R(1000.0)
 
-/* (1 + v)^(-1/3) for v in [0, 1]: a cubic fitted at Chebyshev nodes (error
- * 2.6e-4), then two Newton steps on y^-3 = 1 + v (error below 4e-14).  A
- * tenth of cbrt's cost, and it runs four times per sigma point. */
+/* (1 + v)^(-1/3) for v in [0, 1]: a degree-6 polynomial through the
+ * Chebyshev nodes (error 1.1e-6), then one Newton step on y^-3 = 1 + v
+ * (relative error below 2.4e-12, far below the model's accuracy).  A tenth
+ * of cbrt's cost, and it runs four times per sigma point. */
 static inline gd_real vehicle_model_inv_cbrt_1p(gd_real v)
 {
 	gd_real a = GD_R(1.0) + v;
-	gd_real y = GD_R(0.99973932) + v * (GD_R(-0.3241182) + v * (GD_R(0.16757742) +
-	            v * GD_R(-0.04969116)));
+	gd_real y = GD_R(0.9999989251) + v * (GD_R(-0.3332270373) + v * (GD_R(0.2204418511) +
+	            v * (GD_R(-0.1611349527) + v * (GD_R(0.1046579151) + v * (GD_R(-0.0471023242) +
+	            v * GD_R(0.0100667186))))));
 
-	y = y * (GD_R(4.0) - a * y * y * y) * GD_R(1.0 / 3.0);
-	y = y * (GD_R(4.0) - a * y * y * y) * GD_R(1.0 / 3.0);
-	return y;
+	return y * (GD_R(4.0) - a * y * y * y) * GD_R(1.0 / 3.0);
 }
 
 static inline gd_real vehicle_model_algebraic(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n,
-                                              gd_real n)
+                                              gd_real inv_mu_fz, gd_real n)
 {
-	/* lin / (1 + u^n)^(1/n).  n = 3, the default, without libm: for u <= 1
-	 * lin (1 + u^3)^(-1/3), beyond it mu Fz (1 + u^-3)^(-1/3), so that the
-	 * root is only ever taken in [1, 2].  n = 2 by sqrt, others by pow. */
+	/* lin / (1 + u^n)^(1/n), with inv_mu_fz = 1 / (mu Fz) from the caller
+	 * (the model has 1/Fz per step and 1/mu per sigma point: one division
+	 * per sigma point in place of four).  n = 3, the default, without libm:
+	 * for u <= 1 lin (1 + u^3)^(-1/3), beyond it mu Fz (1 + u^-3)^(-1/3), so
+	 * that the root is only ever taken in [1, 2].  n = 2 by sqrt, others by
+	 * pow, exactly mu Fz far out. */
 	gd_real lin = c_npr * tan_alpha;
 	gd_real mag = GD_FABS(lin);
 	gd_real u, w, out;
 
 	if (!(mu_fz_n > GD_R(0.0)))
 		return GD_R(0.0); /* wheel lifted */
-	if (mag >= VEHICLE_MODEL_ALGEBRAIC_U_MAX * mu_fz_n)
-		return lin > 0 ? mu_fz_n : -mu_fz_n;
 	if (n == GD_R(3.0)) {
 		if (mag <= mu_fz_n) {
-			u = mag / mu_fz_n;
+			u = mag * inv_mu_fz;
 			return lin * vehicle_model_inv_cbrt_1p(u * u * u);
 		}
 		w = mu_fz_n / mag;
 		out = mu_fz_n * vehicle_model_inv_cbrt_1p(w * w * w);
 		return lin > 0 ? out : -out;
 	}
-	u = mag / mu_fz_n;
+	if (mag >= VEHICLE_MODEL_ALGEBRAIC_U_MAX * mu_fz_n)
+		return lin > 0 ? mu_fz_n : -mu_fz_n;
+	u = mag * inv_mu_fz;
 	if (n == GD_R(2.0))
 		return lin / GD_SQRT(GD_R(1.0) + u * u);
 	return lin / GD_POW(GD_R(1.0) + GD_POW(u, n), GD_R(1.0) / n);
 }
 
 static inline gd_real vehicle_model_tyre(const struct vehicle_params *p, gd_real c_npr,
-                                         gd_real tan_alpha, gd_real mu_fz_n)
+                                         gd_real tan_alpha, gd_real mu_fz_n, gd_real inv_mu_fz)
 {
 	if (p->tyre == VEHICLE_TYRE_DUGOFF)
 		return vehicle_model_dugoff(c_npr, tan_alpha, mu_fz_n);
-	return vehicle_model_algebraic(c_npr, tan_alpha, mu_fz_n, p->tyre_shape);
+	return vehicle_model_algebraic(c_npr, tan_alpha, mu_fz_n, inv_mu_fz, p->tyre_shape);
 }
 
 /* Taylor series to a^9 / a^10: below 0.5 rad the truncation error is under
@@ -120,21 +123,26 @@ static inline void vehicle_model_tyre_forces(const struct vehicle_params *p, con
 	gd_real u_l = vx - half_e_r, u_r = vx + half_e_r; /* forward speed of left/right wheels */
 	gd_real w_f = vy + p->l1_m * r;                   /* lateral speed at the front axle */
 	gd_real w_r = vy - p->l2_m * r;                   /* lateral speed at the rear axle */
+	gd_real inv_mu = mu > GD_R(0.0) ? GD_R(1.0) / mu : GD_R(0.0);
 	gd_real t;
 
 	/* tan(alpha) = tan(delta - atan(w/u)) = (tan delta u - w) / (u + tan delta w) */
 	t = (td * u_l - w_f) / vehicle_model_max(u_l + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_11] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_11], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_11]);
+	                                                mu * in->fz_n[VEHICLE_WHEEL_11],
+	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_11]);
 	t = (td * u_r - w_f) / vehicle_model_max(u_r + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_12] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_12], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_12]);
+	                                                mu * in->fz_n[VEHICLE_WHEEL_12],
+	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_12]);
 	t = -w_r / vehicle_model_max(u_l, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_21] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_21], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_21]);
+	                                                mu * in->fz_n[VEHICLE_WHEEL_21],
+	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_21]);
 	t = -w_r / vehicle_model_max(u_r, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_22] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_22], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_22]);
+	                                                mu * in->fz_n[VEHICLE_WHEEL_22],
+	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_22]);
 }
 
 /* Body-frame resultant of the wheel forces fy (lateral, wheel frame) and the

@@ -132,7 +132,7 @@ static void test_algebraic_linear_start_and_saturating(void **state)
 			            REL_TOL * 10);
 		}
 		/* monotone (to the last rounding: near mu Fz single precision
-		 * resolves 2e-4 N), below mu Fz, tending to it, exactly mu Fz far out */
+		 * resolves 2e-4 N), below mu Fz, tending to it, mu Fz far out */
 		prev = GD_R(0.0);
 		for (t = 0.001; t < 100.0; t *= 1.2) {
 			f = vehicle_algebraic_fy(c, (gd_real)t, mufz, n);
@@ -141,7 +141,10 @@ static void test_algebraic_linear_start_and_saturating(void **state)
 			prev = f;
 		}
 		assert_true((double)mufz - (double)prev < 1e-3 * (double)mufz);
-		assert_true(vehicle_algebraic_fy(c, GD_R(1e6), mufz, n) == mufz);
+		f = vehicle_algebraic_fy(c, GD_R(1e6), mufz, n);
+		/* (to the n = 3 root's error, 2.4e-12, or the last rounding) */
+		assert_true(f <= mufz && (double)mufz - (double)f <=
+		            fmax(4.0 * (double)GD_EPS, 3e-12) * (double)mufz);
 		/* a lifted wheel carries nothing, whatever the slip */
 		assert_true(vehicle_algebraic_fy(c, GD_R(0.1), GD_R(0.0), n) == GD_R(0.0));
 	}
