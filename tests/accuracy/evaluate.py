@@ -492,12 +492,19 @@ def sweep_variants(args):
         v.append(("float build", {}, args.gripd_float))
     for a in ("1", "0.5", "0.1", "1e-3"):
         v.append(("α = %s" % a, {"Tuning.SigmaAlpha": a}, None))
+    v.append(("Dugoff tyre (the paper's)", {"Vehicle.TyreModel": "dugoff"}, None))
+    for n in ("2.5", "3.5"):
+        v.append(("tyre shape n = %s" % n, {"Vehicle.TyreShape": n}, None))
+    v.append(("initial μ 1.0 (the truth's, for comparison)", {"Tuning.InitialMu": "1.0"}, None))
     return v
 
 
 def option_variants():
     return [
         ("as configured", {}),
+        ("Dugoff tyre (the paper's)", {"Vehicle.TyreModel": "dugoff"}),
+        ("tyre shape n = 2.5", {"Vehicle.TyreShape": "2.5"}),
+        ("tyre shape n = 3.5", {"Vehicle.TyreShape": "3.5"}),
         ("α = 1e-3", {"Tuning.SigmaAlpha": "1e-3"}),
         ("ay-gain state on", {"Tuning.EstimateAyGain": "yes"}),
         ("constant stiffness (load sensitivity 0)",
