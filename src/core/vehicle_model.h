@@ -31,16 +31,24 @@ static inline gd_real vehicle_model_dugoff(gd_real c_npr, gd_real tan_alpha, gd_
 
 /* (1 + v)^(-1/3) for v in [0, 1]: a degree-6 polynomial through the
  * Chebyshev nodes (error 1.1e-6), then one Newton step on y^-3 = 1 + v
- * (relative error below 2.4e-12, far below the model's accuracy).  A tenth
- * of cbrt's cost, and it runs four times per sigma point. */
+ * (relative error below 2.4e-12, far below the model's accuracy).  With
+ * libm's cbrt a filter step took 8 000 instructions more; this runs four
+ * times per sigma point. */
 static inline gd_real vehicle_model_inv_cbrt_1p(gd_real v)
 {
+	/* The polynomial by Estrin's scheme and the Newton step y (4 - a y^3) / 3
+	 * as 4/3 y - (a/3) y^4: short dependency chains, since the step's time
+	 * is this chain's latency, four tyres at a time. */
 	gd_real a = GD_R(1.0) + v;
-	gd_real y = GD_R(0.9999989251) + v * (GD_R(-0.3332270373) + v * (GD_R(0.2204418511) +
-	            v * (GD_R(-0.1611349527) + v * (GD_R(0.1046579151) + v * (GD_R(-0.0471023242) +
-	            v * GD_R(0.0100667186))))));
+	gd_real v2 = v * v;
+	gd_real v4 = v2 * v2;
+	gd_real p01 = GD_R(0.9999989251) + v * GD_R(-0.3332270373);
+	gd_real p23 = GD_R(0.2204418511) + v * GD_R(-0.1611349527);
+	gd_real p46 = GD_R(0.1046579151) + v * GD_R(-0.0471023242) + v2 * GD_R(0.0100667186);
+	gd_real y = p01 + v2 * p23 + v4 * p46;
+	gd_real y2 = y * y;
 
-	return y * (GD_R(4.0) - a * y * y * y) * GD_R(1.0 / 3.0);
+	return GD_R(4.0 / 3.0) * y - a * GD_R(1.0 / 3.0) * (y2 * y2);
 }
 
 static inline gd_real vehicle_model_algebraic(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n,
