@@ -493,6 +493,13 @@ def sweep_variants(args):
     for a in ("1", "0.5", "0.1", "1e-3"):
         v.append(("α = %s" % a, {"Tuning.SigmaAlpha": a}, None))
     v.append(("Dugoff tyre (the paper's)", {"Vehicle.TyreModel": "dugoff"}, None))
+    # the truth's stiffness at its static loads (docs/sim.md, sim/truth.ini):
+    # shows how far the nominal -7 % is from the truth's, and what it does
+    truth_c = {"Vehicle.CorneringStiffnessFront": "63300",
+               "Vehicle.CorneringStiffnessRear": "56600"}
+    v.append(("cornering stiffness = the truth's at static load", dict(truth_c), None))
+    v.append(("the same with the Dugoff tyre", dict(truth_c, **{"Vehicle.TyreModel": "dugoff"}),
+              None))
     for n in ("2.5", "3.5"):
         v.append(("tyre shape n = %s" % n, {"Vehicle.TyreShape": n}, None))
     v.append(("initial μ 1.0 (the truth's, for comparison)", {"Tuning.InitialMu": "1.0"}, None))
