@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "gripd/real.h"
+#include "gripd/roll.h"
 #include "gripd/ukf.h"
 #include "gripd/vehicle.h"
 
@@ -127,6 +128,8 @@ struct observer {
 	gd_real mu_var_cap;            /* variance of a uniform mu over [mu_min, mu_max] */
 	gd_real ay_gain_nominal;       /* 1 + roll gradient (rad/g) */
 	struct vehicle_inputs in;      /* this step's inputs, read by the model functions */
+	struct roll_filter roll;       /* the accelerometer's roll tilt */
+	gd_real tilt_mps2;             /* this step's tilt, g roll, m/s^2 */
 	gd_real q_dt_s;                /* dt the UKF's Q currently holds */
 	gd_real pending_dt_s;          /* time of refused steps, added to the next */
 	int low_speed;                 /* 1 while holding (and before the first start) */

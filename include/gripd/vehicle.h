@@ -57,6 +57,8 @@ struct vehicle_params {
 	gd_real brake_front_share;        /* 0.70: share of brake force on the front axle */
 	gd_real roll_front_share;         /* 0.60: share of lateral load transfer on the front */
 	gd_real roll_gradient_rad_per_g;  /* 0.070 (4 deg/g): body roll per g of ay */
+	gd_real roll_freq_hz;             /* 1.8: the roll mode's natural frequency (0: static) */
+	gd_real roll_damping;             /* 0.5: its damping ratio */
 };
 
 /* The defaults above. */
@@ -113,6 +115,14 @@ struct vehicle_inputs {
 void vehicle_inputs_compute(const struct vehicle_params *p, gd_real steer_wheel_rad,
                             gd_real ax_mps2, gd_real ay_mps2, gd_real relax_speed_mps,
                             gd_real dt_s, struct vehicle_inputs *ret_in);
+
+/* The same with the accelerometer's tilt given (tilt_mps2, what the sensor
+ * reads above the body's ay: roll_filter_step); vehicle_inputs_compute is
+ * this with the static tilt ay rho / (1 + rho). */
+void vehicle_inputs_compute_tilt(const struct vehicle_params *p, gd_real steer_wheel_rad,
+                                 gd_real ax_mps2, gd_real ay_mps2, gd_real tilt_mps2,
+                                 gd_real relax_speed_mps, gd_real dt_s,
+                                 struct vehicle_inputs *ret_in);
 
 /* Static vertical load of one wheel on axle 0 (front) or 1 (rear), N. */
 gd_real vehicle_static_wheel_load_n(const struct vehicle_params *p, int axle);

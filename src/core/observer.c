@@ -164,7 +164,13 @@ static void obs_measure(gd_real *ret_z, const gd_real *x, const gd_real *u, void
 	unscale(o, x, &s);
 	vehicle_model_measure(&o->veh, &o->in, &s, &ret_z[OBS_MEAS_VX], &ay);
 	ret_z[OBS_MEAS_YAW_RATE] = s.yaw_rate_rps;
-	ret_z[OBS_MEAS_AY] = gain * ay;
+	/* the sensor's ay: the body's and the roll's tilt, either the roll
+	 * mode's (a tilt that lags ay) or, static or with the estimated gain,
+	 * in proportion to it */
+	if (o->nx <= OBS_ST_AY_GAIN && o->veh.roll_freq_hz > GD_R(0.0))
+		ret_z[OBS_MEAS_AY] = ay + o->tilt_mps2;
+	else
+		ret_z[OBS_MEAS_AY] = gain * ay;
 }
 
 /* ---- set-up ---------------------------------------------------------------- */
@@ -262,6 +268,7 @@ int observer_init(struct observer *o, const struct vehicle_params *veh,
 		return rc;
 	}
 	o->low_speed = 1; /* held until the first step at speed */
+	roll_filter_reset(&o->roll);
 	vehicle_inputs_compute(&o->veh, GD_R(0.0), GD_R(0.0), GD_R(0.0), GD_R(0.0), GD_R(0.01), &o->in);
 	return 0;
 }
@@ -321,6 +328,8 @@ static void set_kinematic(struct observer *o, gd_real v, gd_real yaw_rate, gd_re
 void observer_reset(struct observer *o)
 {
 	ukf_reset(&o->ukf);
+	roll_filter_reset(&o->roll);
+	o->tilt_mps2 = GD_R(0.0);
 	o->low_speed = 1;
 	o->pending_dt_s = GD_R(0.0);
 	o->n.resets++;
@@ -470,8 +479,11 @@ int observer_step(struct observer *o, const struct observer_input *in,
 
 	/* 2. the step's model inputs, computed once for every sigma point; the
 	 * relaxation runs on the current speed estimate */
-	vehicle_inputs_compute(&o->veh, in->steer_wheel_rad, ax, ay,
-	                       u->x[OBS_ST_VG] * o->scale[OBS_ST_VG], dt, &o->in);
+	if (have_ay)
+		o->tilt_mps2 = roll_filter_step(&o->roll, &o->veh, ay, dt);
+	vehicle_inputs_compute_tilt(&o->veh, in->steer_wheel_rad, ax, ay,
+	                            have_ay ? o->tilt_mps2 : GD_R(0.0),
+	                            u->x[OBS_ST_VG] * o->scale[OBS_ST_VG], dt, &o->in);
 	have_vx = vehicle_vx_from_wheels(&o->veh, &o->in, in->wheel_mps, wheel_mask, yaw,
 	                                 u->x[OBS_ST_BETA], ax, &vx) > 0;
 

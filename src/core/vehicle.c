@@ -28,6 +28,8 @@ void vehicle_params_defaults(struct vehicle_params *ret_p)
 	ret_p->brake_front_share = GD_R(0.70);
 	ret_p->roll_front_share = GD_R(0.60);
 	ret_p->roll_gradient_rad_per_g = GD_R(0.070);
+	ret_p->roll_freq_hz = GD_R(1.8);
+	ret_p->roll_damping = GD_R(0.5);
 }
 
 static int in_range(gd_real v, gd_real lo, gd_real hi)
@@ -77,6 +79,10 @@ int vehicle_params_validate(const struct vehicle_params *p, const char **ret_fie
 		bad = "roll_front_share";
 	else if (!in_range(p->roll_gradient_rad_per_g, GD_R(0.0), GD_R(0.5)))
 		bad = "roll_gradient_rad_per_g";
+	else if (!in_range(p->roll_freq_hz, GD_R(0.0), GD_R(10.0)))
+		bad = "roll_freq_hz";
+	else if (!in_range(p->roll_damping, GD_R(0.05), GD_R(3.0)))
+		bad = "roll_damping";
 
 	if (!bad)
 		return 0;
@@ -122,14 +128,24 @@ void vehicle_inputs_compute(const struct vehicle_params *p, gd_real steer_wheel_
                             gd_real ax_mps2, gd_real ay_mps2, gd_real relax_speed_mps,
                             gd_real dt_s, struct vehicle_inputs *ret_in)
 {
+	gd_real rho = p->roll_gradient_rad_per_g;
+
+	vehicle_inputs_compute_tilt(p, steer_wheel_rad, ax_mps2, ay_mps2,
+	                            ay_mps2 * rho / (GD_R(1.0) + rho), relax_speed_mps, dt_s, ret_in);
+}
+
+void vehicle_inputs_compute_tilt(const struct vehicle_params *p, gd_real steer_wheel_rad,
+                                 gd_real ax_mps2, gd_real ay_mps2, gd_real tilt_mps2,
+                                 gd_real relax_speed_mps, gd_real dt_s,
+                                 struct vehicle_inputs *ret_in)
+{
 	gd_real l = p->l1_m + p->l2_m;
 	gd_real m = p->mass_kg;
 	gd_real h = p->cg_height_m;
 	gd_real fz0f = vehicle_static_wheel_load_n(p, 0);
 	gd_real fz0r = vehicle_static_wheel_load_n(p, 1);
-	/* the sensor's ay includes g sin(roll); the body's is smaller by the
-	 * roll gradient's gain (docs/model.md, "Inputs") */
-	gd_real ay = ay_mps2 / (GD_R(1.0) + p->roll_gradient_rad_per_g);
+	/* the sensor's ay includes g sin(roll) (docs/model.md, "Inputs") */
+	gd_real ay = ay_mps2 - tilt_mps2;
 	gd_real dlong = GD_R(0.5) * m * ax_mps2 * h / l;            /* per wheel */
 	gd_real dlat_f = m * ay * h * p->roll_front_share / p->track_m;
 	gd_real dlat_r = m * ay * h * (GD_R(1.0) - p->roll_front_share) / p->track_m;

@@ -877,6 +877,8 @@ static const struct field vehicle_fields[] = {
 	VF("BrakeFrontShare", brake_front_share, 0.0, 1.0),
 	VF("RollFrontShare", roll_front_share, 0.0, 1.0),
 	VF("RollGradient", roll_gradient_rad_per_g, 0.0, 1.0),
+	VF("RollFrequency", roll_freq_hz, 0.0, 10.0),
+	VF("RollDamping", roll_damping, 0.05, 3.0),
 };
 
 static const char *const state_key[OBS_ST_N] = {

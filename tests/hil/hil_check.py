@@ -54,11 +54,11 @@ START_UNANSWERED_MAX = 5         # triggers before gripd's first step (it needs 
 # looser than that; where gripd meets a target offline the target is the limit.
 TARGETS = {'beta_deg': 0.3, 'fy11_n': 250.0, 'fy12_n': 250.0, 'fy21_n': 250.0, 'fy22_n': 250.0, 'mu': 0.07}
 # Offline, tests/hil/gripd-hil.conf, seed 1 (measured 2026-12-13, algebraic
-# tyre n = 3): beta 0.086 deg, Fy 51.0 / 48.4 / 102.0 / 85.9 N, mu 0.117
-# (target 0.07 missed: mu sits at its prior 0.8 against the truth's 1.0
-# through the 4.4 s of straight road before the course; 0.052 from the start
-# of lateral excitation). mu's limit: 0.117 + 10 %.
-LIMITS = {'beta_deg': 0.3, 'fy11_n': 250.0, 'fy12_n': 250.0, 'fy21_n': 250.0, 'fy22_n': 250.0, 'mu': 0.129}
+# tyre n = 3, roll mode 1.8 Hz): beta 0.074 deg, Fy 46.1 / 44.2 / 106.4 /
+# 90.0 N, mu 0.120 (target 0.07 missed: mu sits at its prior 0.8 against the
+# truth's 1.0 through the 4.4 s of straight road before the course; 0.062
+# from the start of lateral excitation). mu's limit: 0.120 + 10 %.
+LIMITS = {'beta_deg': 0.3, 'fy11_n': 250.0, 'fy12_n': 250.0, 'fy21_n': 250.0, 'fy22_n': 250.0, 'mu': 0.132}
 # live against offline on the recorded traffic: sets that may differ by more
 # than one step of a signal's resolution (see same_as_offline)
 LIVE_DIFFER_MAX = 3

@@ -322,7 +322,8 @@ static void test_every_field_has_its_key(void **state)
 		"SteeringRatio=16\nCorneringStiffnessFront=61000\nCorneringStiffnessRear=56000\n"
 		"CorneringStiffnessLoadSensitivity=0.4\nRelaxationLength=0.5\nTyreShape=2.5\n"
 		"TyreModel=dugoff\nDrive=rwd\n"
-		"AWDFrontShare=0.4\nBrakeFrontShare=0.65\nRollFrontShare=0.55\nRollGradient=0.08\n";
+		"AWDFrontShare=0.4\nBrakeFrontShare=0.65\nRollFrontShare=0.55\nRollGradient=0.08\n"
+		"RollFrequency=1.3\nRollDamping=0.7\n";
 	static const char *const states[] = { "Vg", "YawRate", "Beta", "Fy11", "Fy12", "Fy21",
 					      "Fy22", "Mu", "AyGain" };
 	static const char *const meas[] = { "Vx", "YawRate", "Ay" };
@@ -357,6 +358,7 @@ static void test_every_field_has_its_key(void **state)
 	DIFFERS(vehicle.steering_ratio); DIFFERS(vehicle.c_front_npr); DIFFERS(vehicle.c_rear_npr);
 	DIFFERS(vehicle.c_load_sens); DIFFERS(vehicle.relax_len_m); DIFFERS(vehicle.drive);
 	DIFFERS(vehicle.tyre_shape); DIFFERS(vehicle.tyre);
+	DIFFERS(vehicle.roll_freq_hz); DIFFERS(vehicle.roll_damping);
 	DIFFERS(vehicle.awd_front_share); DIFFERS(vehicle.brake_front_share);
 	DIFFERS(vehicle.roll_front_share); DIFFERS(vehicle.roll_gradient_rad_per_g);
 	DIFFERS(tuning.x0_mu); DIFFERS(tuning.alpha); DIFFERS(tuning.beta); DIFFERS(tuning.kappa);
@@ -520,6 +522,7 @@ static const struct bad_case bad_cases[] = {
 	{ "[Vehicle]\n", "[Vehicle]\nTyreModel=fiala\n", "TyreModel=fiala",
 	  "expected algebraic or dugoff" },
 	{ "[Vehicle]\n", "[Vehicle]\nTyreShape=0.5\n", "TyreShape=0.5", "outside the range" },
+	{ "[Vehicle]\n", "[Vehicle]\nRollDamping=0\n", "RollDamping=0", "outside the range" },
 	{ "[Vehicle]\n", "[Vehicle]\nWeight=1000\n", "Weight=1000", "unknown key 'Weight' in [Vehicle]" },
 	{ "[Tuning]\n", "[Tuning]\nMuMin=0.9\nMuMax=0.5\n", "[Tuning]", "the tuning is inconsistent" },
 	{ "[Tuning]\n", "[Tuning]\nInitialSD.Foo=1\n", "InitialSD.Foo", "unknown key 'InitialSD.Foo'" },
