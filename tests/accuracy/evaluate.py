@@ -502,6 +502,9 @@ def sweep_variants(args):
               None))
     for n in ("2.5", "3.5"):
         v.append(("tyre shape n = %s" % n, {"Vehicle.TyreShape": n}, None))
+    v.append(("static roll (RollFrequency 0)", {"Vehicle.RollFrequency": "0"}, None))
+    v.append(("roll mode 1.2 Hz", {"Vehicle.RollFrequency": "1.2"}, None))
+    v.append(("roll mode 2.5 Hz", {"Vehicle.RollFrequency": "2.5"}, None))
     v.append(("initial μ 1.0 (the truth's, for comparison)", {"Tuning.InitialMu": "1.0"}, None))
     return v
 
@@ -512,6 +515,7 @@ def option_variants():
         ("Dugoff tyre (the paper's)", {"Vehicle.TyreModel": "dugoff"}),
         ("tyre shape n = 2.5", {"Vehicle.TyreShape": "2.5"}),
         ("tyre shape n = 3.5", {"Vehicle.TyreShape": "3.5"}),
+        ("static roll (RollFrequency 0)", {"Vehicle.RollFrequency": "0"}),
         ("α = 1e-3", {"Tuning.SigmaAlpha": "1e-3"}),
         ("ay-gain state on", {"Tuning.EstimateAyGain": "yes"}),
         ("constant stiffness (load sensitivity 0)",

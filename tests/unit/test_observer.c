@@ -155,10 +155,11 @@ static void test_tracks_dry_chicane(void **state)
 	/* Bounds: better than the paper's Table I on its chicane (beta 0.961
 	 * deg, Fy 295-350 N, mu 0.070 -- on a truth of its own) for beta and the
 	 * forces; mu's RMSE after the first second includes its convergence
-	 * from the prior 0.8 and Dugoff's bias against the Magic Formula (it
-	 * settles near 1.07).  Measured over seeds 1-12: beta 0.16-0.17 deg (max
-	 * 0.51-0.54), Fy <= 215 N, mu <= 0.091: the margins catch a regression,
-	 * not noise. */
+	 * from the prior 0.8.  Measured with Dugoff and the static roll over
+	 * seeds 1-12: beta 0.16-0.17 deg (max 0.51-0.54), Fy <= 215 N,
+	 * mu <= 0.091; with the algebraic tyre and the roll mode (the defaults
+	 * now, this seed): beta 0.135 deg (max 0.44), Fy <= 220 N, mu 0.051,
+	 * ending at 0.97.  The margins catch a regression, not noise. */
 	assert_true(sqrt(st.beta_sq / st.n) < 0.3 * M_PI / 180);
 	assert_true(st.beta_max < 1.0 * M_PI / 180);
 	for (w = 0; w < 4; w++)
@@ -174,8 +175,10 @@ static void test_tracks_wet_chicane(void **state)
 
 	(void)state;
 	run_chicane(0.5, 1.5, 8.0, &st);
-	/* the car slides (beta peaks near 9 deg): measured over seeds 1-12,
-	 * beta 0.36-0.40 deg, Fy <= 84 N, final mu 0.505-0.52 */
+	/* the car slides (beta peaks near 9 deg): measured over seeds 1-12
+	 * (Dugoff, static roll) beta 0.36-0.40 deg, Fy <= 84 N, final mu
+	 * 0.505-0.52; with the defaults now, this seed: beta 0.32 deg,
+	 * Fy <= 85 N, final mu 0.49 */
 	assert_true(sqrt(st.beta_sq / st.n) < 0.6 * M_PI / 180);
 	for (w = 0; w < 4; w++)
 		assert_true(sqrt(st.fy_sq[w] / st.n) < 150.0);
