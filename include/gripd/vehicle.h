@@ -34,6 +34,8 @@ enum vehicle_tyre {
 };
 
 #define VEHICLE_G_MPS2 GD_R(9.80665) /* standard gravity */
+#define VEHICLE_MIN_LOAD_N GD_R(1e-3)  /* a wheel load below this is a lifted wheel */
+#define VEHICLE_MIN_GRIP_N GD_R(1e-9)  /* a grip mu Fz below this is none */
 
 /* Everything the model needs to know about the car.  Defaults (see
  * vehicle_params_defaults and docs/model.md): a VW Golf 7-class front-driven
@@ -75,7 +77,8 @@ gd_real vehicle_dugoff_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n);
 
 /* The algebraic saturation curve, N: Fy = c tan a / (1 + |c tan a / (mu Fz)|^n)^(1/n)
  * for shape n >= 1.  Slope c at a = 0 and the curve departs from it only as
- * |tan a|^(n+1); tends to mu Fz, monotonic, odd in tan a; 0 if mu Fz <= 0. */
+ * |tan a|^(n+1); tends to mu Fz, monotonic, odd in tan a; 0 if mu Fz is
+ * below VEHICLE_MIN_GRIP_N. */
 gd_real vehicle_algebraic_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n, gd_real n);
 
 /* The lateral force of the tyre p selects (p->tyre, p->tyre_shape), N. */

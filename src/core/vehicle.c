@@ -99,15 +99,18 @@ gd_real vehicle_dugoff_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n)
 
 gd_real vehicle_algebraic_fy(gd_real c_npr, gd_real tan_alpha, gd_real mu_fz_n, gd_real n)
 {
-	return vehicle_model_algebraic(c_npr, tan_alpha, mu_fz_n,
-	                               mu_fz_n > GD_R(0.0) ? GD_R(1.0) / mu_fz_n : GD_R(0.0), n);
+	gd_real g = mu_fz_n > VEHICLE_MIN_GRIP_N ? mu_fz_n : GD_R(0.0);
+
+	return vehicle_model_algebraic(c_npr, tan_alpha, g, g > GD_R(0.0) ? GD_R(1.0) / g : GD_R(0.0),
+	                               n);
 }
 
 gd_real vehicle_tyre_fy(const struct vehicle_params *p, gd_real c_npr, gd_real tan_alpha,
                         gd_real mu_fz_n)
 {
-	return vehicle_model_tyre(p, c_npr, tan_alpha, mu_fz_n,
-	                          mu_fz_n > GD_R(0.0) ? GD_R(1.0) / mu_fz_n : GD_R(0.0));
+	gd_real g = mu_fz_n > VEHICLE_MIN_GRIP_N ? mu_fz_n : GD_R(0.0);
+
+	return vehicle_model_tyre(p, c_npr, tan_alpha, g, g > GD_R(0.0) ? GD_R(1.0) / g : GD_R(0.0));
 }
 
 void vehicle_sincos(gd_real a, gd_real *ret_s, gd_real *ret_c)
@@ -168,8 +171,9 @@ void vehicle_inputs_compute_tilt(const struct vehicle_params *p, gd_real steer_w
 		gd_real c0 = w < VEHICLE_WHEEL_21 ? p->c_front_npr : p->c_rear_npr;
 		gd_real c;
 
-		if (ret_in->fz_n[w] < GD_R(0.0))
-			ret_in->fz_n[w] = GD_R(0.0); /* wheel lifted */
+		/* wheel lifted (below a milligram-force: also keeps 1/Fz finite) */
+		if (ret_in->fz_n[w] < VEHICLE_MIN_LOAD_N)
+			ret_in->fz_n[w] = GD_R(0.0);
 		c = c0 * (GD_R(1.0) + p->c_load_sens * (ret_in->fz_n[w] / fz0 - GD_R(1.0)));
 		ret_in->c_npr[w] = GD_FMAX(c, GD_R(0.05) * c0);
 		ret_in->inv_fz_n[w] = ret_in->fz_n[w] > GD_R(0.0) ? GD_R(1.0) / ret_in->fz_n[w]

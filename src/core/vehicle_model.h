@@ -122,6 +122,9 @@ static inline gd_real vehicle_model_max(gd_real a, gd_real b)
  * keeps well above zero (low-speed hold). */
 #define VEHICLE_MODEL_MIN_WHEEL_MPS GD_R(0.1)
 
+/* Friction below this is taken as none: 1/mu stays finite in float. */
+#define VEHICLE_MODEL_MIN_MU GD_R(1e-6)
+
 static inline void vehicle_model_tyre_forces(const struct vehicle_params *p, const struct vehicle_inputs *in,
                         gd_real vx, gd_real vy, gd_real r, gd_real mu,
                         gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
@@ -131,25 +134,27 @@ static inline void vehicle_model_tyre_forces(const struct vehicle_params *p, con
 	gd_real u_l = vx - half_e_r, u_r = vx + half_e_r; /* forward speed of left/right wheels */
 	gd_real w_f = vy + p->l1_m * r;                   /* lateral speed at the front axle */
 	gd_real w_r = vy - p->l2_m * r;                   /* lateral speed at the rear axle */
-	gd_real inv_mu = mu > GD_R(0.0) ? GD_R(1.0) / mu : GD_R(0.0);
+	/* a friction below VEHICLE_MODEL_MIN_MU is none (keeps 1/mu finite) */
+	gd_real mu_eff = mu > VEHICLE_MODEL_MIN_MU ? mu : GD_R(0.0);
+	gd_real inv_mu = mu_eff > GD_R(0.0) ? GD_R(1.0) / mu_eff : GD_R(0.0);
 	gd_real t;
 
 	/* tan(alpha) = tan(delta - atan(w/u)) = (tan delta u - w) / (u + tan delta w) */
 	t = (td * u_l - w_f) / vehicle_model_max(u_l + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_11] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_11], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_11],
+	                                                mu_eff * in->fz_n[VEHICLE_WHEEL_11],
 	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_11]);
 	t = (td * u_r - w_f) / vehicle_model_max(u_r + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_12] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_12], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_12],
+	                                                mu_eff * in->fz_n[VEHICLE_WHEEL_12],
 	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_12]);
 	t = -w_r / vehicle_model_max(u_l, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_21] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_21], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_21],
+	                                                mu_eff * in->fz_n[VEHICLE_WHEEL_21],
 	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_21]);
 	t = -w_r / vehicle_model_max(u_r, VEHICLE_MODEL_MIN_WHEEL_MPS);
 	ret_fy_ss_n[VEHICLE_WHEEL_22] = vehicle_model_tyre(p, in->c_npr[VEHICLE_WHEEL_22], t,
-	                                                mu * in->fz_n[VEHICLE_WHEEL_22],
+	                                                mu_eff * in->fz_n[VEHICLE_WHEEL_22],
 	                                                inv_mu * in->inv_fz_n[VEHICLE_WHEEL_22]);
 }
 

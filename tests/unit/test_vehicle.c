@@ -147,6 +147,10 @@ static void test_algebraic_linear_start_and_saturating(void **state)
 		            fmax(4.0 * (double)GD_EPS, 3e-12) * (double)mufz);
 		/* a lifted wheel carries nothing, whatever the slip */
 		assert_true(vehicle_algebraic_fy(c, GD_R(0.1), GD_R(0.0), n) == GD_R(0.0));
+		/* nor does a vanishing grip, and nothing turns into NaN on the way
+		 * (a denormal mu Fz would make 1 / (mu Fz) infinite) */
+		assert_true(vehicle_algebraic_fy(c, GD_R(0.0), GD_R(1e-38), n) == GD_R(0.0));
+		assert_true(vehicle_algebraic_fy(c, GD_R(0.1), GD_R(1e-38), n) == GD_R(0.0));
 	}
 	/* n = 3: at half the grip the curve has given up 4 % of the linear force
 	 * (Dugoff nothing), at u = 1 it is 2^(-1/3) mu Fz (Dugoff 0.75) */
@@ -181,6 +185,39 @@ static void test_tyre_selects_the_curve(void **state)
 		p.tyre_shape = GD_R(0.5);
 		assert_int_equal(vehicle_params_validate(&p, &field), -EINVAL);
 		assert_string_equal(field, "tyre_shape");
+	}
+}
+
+/* The four steady forces stay finite, and vanish, when the friction or a
+ * wheel's load vanishes, with and without slip, for both tyres. */
+static void test_tyre_forces_finite_at_vanishing_grip(void **state)
+{
+	static const gd_real mus[] = { GD_R(0.0), GD_R(1e-30), GD_R(1e-7), GD_R(1e-38) };
+	struct vehicle_params p;
+	struct vehicle_inputs in;
+	struct vehicle_state x = { 0 };
+	gd_real fy[VEHICLE_WHEEL_N];
+	size_t i;
+	int tyre, w, k;
+
+	(void)state;
+	vehicle_params_defaults(&p);
+	x.vg_mps = GD_R(20.0);
+	for (tyre = 0; tyre < VEHICLE_TYRE_X_MAX; tyre++) {
+		p.tyre = (enum vehicle_tyre)tyre;
+		for (k = 0; k < 2; k++) {
+			/* k = 0 straight (no slip), k = 1 a hard turn that lifts the
+			 * inner wheels: ay 30 m/s^2 moves more than their static load */
+			vehicle_inputs_compute(&p, k ? GD_R(2.0) : GD_R(0.0), GD_R(0.0),
+			                       k ? GD_R(30.0) : GD_R(0.0), GD_R(20.0), GD_R(0.01), &in);
+			if (k)
+				assert_true(in.fz_n[VEHICLE_WHEEL_11] == GD_R(0.0));
+			for (i = 0; i < sizeof(mus) / sizeof(mus[0]); i++) {
+				vehicle_tyre_forces(&p, &in, &x, mus[i], fy);
+				for (w = 0; w < VEHICLE_WHEEL_N; w++)
+					assert_true(isfinite(fy[w]) && fabs((double)fy[w]) < 1e-3);
+			}
+		}
 	}
 }
 
@@ -528,6 +565,7 @@ int main(void)
 		cmocka_unit_test(test_dugoff_linear_and_saturating),
 		cmocka_unit_test(test_algebraic_linear_start_and_saturating),
 		cmocka_unit_test(test_tyre_selects_the_curve),
+		cmocka_unit_test(test_tyre_forces_finite_at_vanishing_grip),
 		cmocka_unit_test(test_model_matches_body_frame),
 		cmocka_unit_test(test_steady_state_single_track),
 		cmocka_unit_test(test_mirror_exact),
