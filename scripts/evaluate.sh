@@ -5,7 +5,8 @@
 # PNG figures, with the robustness sweep (double and float builds) and the
 # model-option study.  Installs what is missing (as root).
 # Usage: scripts/evaluate.sh [--baseline] [build-dir]
-#   --baseline   regenerate tests/accuracy/baseline-{double,float}.txt instead
+#   --baseline   regenerate tests/accuracy/baseline-{double,float}.txt and
+#                targets-{double,float}.txt instead
 #                (review the diff like a golden output)
 # Build folders: build-dir (default ./build/eval) and build-dir-float.
 set -euo pipefail
@@ -38,6 +39,10 @@ if [ "$mode" = baseline ]; then
 		--baseline "$top/tests/accuracy/baseline-double.txt"
 	"$venv/bin/python" "$ev" baseline "${common[@]}" --gripd "$dir-float/src/daemon/gripd" \
 		--baseline "$top/tests/accuracy/baseline-float.txt"
+	"$venv/bin/python" "$ev" targets-baseline "${common[@]}" --gripd "$dir/src/daemon/gripd" \
+		--baseline "$top/tests/accuracy/targets-double.txt"
+	"$venv/bin/python" "$ev" targets-baseline "${common[@]}" --gripd "$dir-float/src/daemon/gripd" \
+		--baseline "$top/tests/accuracy/targets-float.txt"
 	exit 0
 fi
 exec "$venv/bin/python" "$ev" report "${common[@]}" --gripd "$dir/src/daemon/gripd" \

@@ -28,10 +28,29 @@ add_test(NAME accuracy_chicane_detects_worse
 set_tests_properties(accuracy_chicane_detects_worse PROPERTIES
   PASS_REGULAR_EXPRESSION "RMSE\\(s\\) grew by more than 10 % over [^:]*: [a-z0-9_ ]*fy1[12]_rmse")
 
+# Every scenario's issue-5 targets: none recorded as met in
+# targets-<real>.txt may be missed now.
+set(tgt_args
+  --gripd $<TARGET_FILE:gripd> --gripsim $<TARGET_FILE:gripsim>
+  --dbc ${PROJECT_SOURCE_DIR}/dbc/gripd.dbc
+  --base-conf ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf
+  --nominal ${CMAKE_CURRENT_SOURCE_DIR}/nominal.conf
+  --baseline ${CMAKE_CURRENT_SOURCE_DIR}/targets-${GRIPD_REAL}.txt)
+add_test(NAME accuracy_targets
+  COMMAND ${GRIPD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/evaluate.py targets ${tgt_args})
+# ... and it must be able to fail: with the paper's tyre and the static roll
+# mu-step's dry road is not reached in 3 s
+add_test(NAME accuracy_targets_detect_worse
+  COMMAND ${GRIPD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/evaluate.py targets ${tgt_args}
+          --set Vehicle.TyreModel=dugoff --set Vehicle.RollFrequency=0)
+set_tests_properties(accuracy_targets_detect_worse PROPERTIES
+  PASS_REGULAR_EXPRESSION "FAIL mu-step: mu within 0.1 of the truth within 3 s")
+
 # The evaluation's own arithmetic (RMSE windows, the mu times, the chi-square
 # band, the configuration overrides) on synthetic series.
 add_test(NAME accuracy_metrics
   COMMAND ${GRIPD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_evaluate.py)
 
 set_tests_properties(accuracy_chicane accuracy_chicane_detects_worse accuracy_metrics
+  accuracy_targets accuracy_targets_detect_worse
   PROPERTIES LABELS accuracy TIMEOUT 120)

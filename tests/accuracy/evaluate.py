@@ -566,6 +566,57 @@ def mode_table(args, work):
     return 0
 
 
+def mode_targets(args, work, write):
+    """Every scenario's issue-5 targets against a committed expectation: a
+    target recorded as met (or reached) that is missed now fails; one
+    recorded as missed that is met now is reported, so that the file can be
+    updated (scripts/evaluate.sh --baseline writes it)."""
+    overrides = dict(kv.split("=", 1) for kv in args.set)
+    now = {}
+    for sc in args.scenarios:
+        m = metrics(estimate(args, sc, work, overrides), sc)
+        for name, fig, ok in targets(sc, m):
+            state = "reached" if ok == "reached" else ("met" if ok else "missed")
+            now[(sc, name)] = (state, fig)
+    if write:
+        with open(args.baseline, "w") as f:
+            f.write("# gripd accuracy targets (issue 5) per scenario, seed %d, through gripd\n"
+                    "# offline with tests/accuracy/nominal.conf: met, reached (met but not\n"
+                    "# held to the end) or missed.  Regenerate (and review the diff):\n"
+                    "#   scripts/evaluate.sh --baseline\n" % args.seed)
+            for (sc, name), (state, fig) in now.items():
+                f.write("%s | %s | %s\n" % (sc, name, state))
+        print("evaluate: wrote %s" % args.baseline)
+        return 0
+    want = {}
+    with open(args.baseline) as f:
+        for line in f:
+            if line.strip() and not line.startswith("#"):
+                sc, name, state = [x.strip() for x in line.split("|")]
+                want[(sc, name)] = state
+    bad = 0
+    for key, state in want.items():
+        got, fig = now.get(key, ("absent", "-"))
+        rank = {"missed": 0, "absent": 0, "reached": 1, "met": 2}
+        if rank[got] < rank[state]:
+            print("FAIL %s: %s: was %s, now %s (%s)" % (key[0], key[1], state, got, fig))
+            bad += 1
+        elif rank[got] > rank[state]:
+            print("better %s: %s: was %s, now %s (%s): update %s"
+                  % (key[0], key[1], state, got, fig, args.baseline))
+        else:
+            print("ok   %s: %s: %s (%s)" % (key[0], key[1], got, fig))
+    for key in now:
+        if key not in want:
+            print("FAIL %s: %s: not in %s" % (key[0], key[1], args.baseline))
+            bad += 1
+    if bad:
+        print("evaluate: %d target(s) worse than %s" % (bad, args.baseline))
+        return 1
+    print("evaluate: every target as good as %s" % args.baseline)
+    return 0
+
+
 BASE_KEYS = ["beta_rmse", "fy11_rmse", "fy12_rmse", "fy21_rmse", "fy22_rmse", "mu_rmse",
              "mu_rmse_exc", "beta_rmse_all"]
 
@@ -719,7 +770,8 @@ def mode_report(args, work):
 def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("mode", choices=["report", "table", "check", "baseline"])
+    p.add_argument("mode", choices=["report", "table", "check", "baseline", "targets",
+                                    "targets-baseline"])
     p.add_argument("--gripd", required=True)
     p.add_argument("--gripd-float", help="a float build's gripd for the sweep")
     p.add_argument("--gripsim", required=True)
@@ -751,6 +803,10 @@ def main():
             return mode_report(args, work)
         if args.mode == "table":
             return mode_table(args, work)
+        if args.mode in ("targets", "targets-baseline"):
+            if not args.baseline:
+                sys.exit("evaluate: %s needs --baseline" % args.mode)
+            return mode_targets(args, work, args.mode == "targets-baseline")
         if not args.baseline:
             sys.exit("evaluate: %s needs --baseline" % args.mode)
         return mode_baseline(args, work, args.mode == "baseline")
