@@ -130,7 +130,7 @@ void vehicle_inputs_compute_tilt(const struct vehicle_params *p, gd_real steer_w
 /* Static vertical load of one wheel on axle 0 (front) or 1 (rear), N. */
 gd_real vehicle_static_wheel_load_n(const struct vehicle_params *p, int axle);
 
-/* Steady-state (relaxed) Dugoff forces of the four tyres for state x, inputs
+/* Steady-state (relaxed) forces of the four tyres (p->tyre) for state x, inputs
  * in and friction mu. */
 void vehicle_tyre_forces(const struct vehicle_params *p, const struct vehicle_inputs *in,
                          const struct vehicle_state *x, gd_real mu, gd_real ret_fy_ss_n[VEHICLE_WHEEL_N]);

@@ -69,7 +69,7 @@ int main(int argc, char **argv)
 
 	printf("gripd-example: chicane at %.0f km/h, mu %.2f, steering amplitude %.2f rad, %s core, "
 	       "seed %llu\n", tp.v_set * 3.6, mu, amp, GD_REAL_NAME, seed);
-	printf("truth: body-frame car with Magic Formula tyres; observer: Dugoff four-wheel joint UKF\n\n");
+	printf("truth: body-frame car with Magic Formula tyres; observer: four-wheel joint UKF (algebraic tyres, roll mode)\n\n");
 	printf("%5s | %6s %6s | %6s %6s | %6s %6s | %6s %6s | %6s %6s | %5s %5s %s\n", "t s",
 	       "beta", "est", "Fy11", "est", "Fy12", "est", "Fy21", "est", "Fy22", "est", "mu", "sd",
 	       "obs");

@@ -3,7 +3,7 @@
  * and grip), tyre lag, suspension-lagged load transfer, body roll tilting the
  * accelerometer, drag, rolling resistance, a speed-holding driver and noisy
  * ESP sensors.  Plain double, header-only, shares no code with the observer
- * (whose model is Dugoff on a four-wheel (Vg, beta) model). */
+ * (whose model is a four-wheel (Vg, beta) model with its own tyre curve). */
 #ifndef GRIPD_MF_TRUTH_H
 #define GRIPD_MF_TRUTH_H
 
