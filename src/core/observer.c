@@ -273,6 +273,8 @@ static int learn_init(struct observer *o)
 	return rc;
 }
 
+static void fill_output(const struct observer *o, uint32_t status, struct observer_output *ret);
+
 int observer_init(struct observer *o, const struct vehicle_params *veh,
                   const struct observer_tuning *tun, const char **ret_field)
 {
@@ -391,6 +393,9 @@ int observer_init(struct observer *o, const struct vehicle_params *veh,
 		return rc;
 	}
 	vehicle_inputs_compute(&o->veh, GD_R(0.0), GD_R(0.0), GD_R(0.0), GD_R(0.0), GD_R(0.01), &o->in);
+	/* what a refused first step holds: the prior, with its spread, at low
+	 * speed (never an all-zero estimate claiming sd 0 and mu below mu_min) */
+	fill_output(o, OBS_STATUS_LOW_SPEED, &o->last);
 	return 0;
 }
 

@@ -551,6 +551,38 @@ static void test_gap_restarts(void **state)
 	assert_true(fabs((double)e.vg_mps - sqrt(ts.vx * ts.vx + ts.vy * ts.vy)) < 0.2);
 }
 
+/* A first step refused (no steering, or dt out of range) holds what
+ * observer_init left: the prior with its spread, marked low speed — never
+ * mu below mu_min or a standard deviation of 0. */
+static void test_refused_first_step_holds_prior(void **state)
+{
+	static struct observer o;
+	struct observer_input in;
+	struct observer_output e;
+	struct observer_tuning t;
+	int k, w;
+
+	(void)state;
+	observer_tuning_defaults(&t);
+	for (k = 0; k < 2; k++) {
+		init_default(&o);
+		memset(&in, 0, sizeof(in));
+		in.dt_s = k == 0 ? (gd_real)DT : (gd_real)1e3; /* no steering; dt too large */
+		in.steer_valid = k != 0;
+		assert_int_equal(observer_step(&o, &in, &e), -EINVAL);
+		assert_output_finite(&e);
+		assert_true(e.status & OBS_STATUS_STEP_REFUSED);
+		assert_true(e.status & OBS_STATUS_LOW_SPEED);
+		assert_true(e.mu >= t.mu_min && e.mu <= t.mu_max);
+		assert_true(fabs((double)e.mu - (double)t.x0_mu) < 0.05);
+		assert_true(e.mu_sd > (gd_real)0.1);
+		assert_true(e.beta_sd_rad > 0 && e.vg_sd_mps > 0 && e.yaw_rate_sd_rps > 0);
+		for (w = 0; w < 4; w++)
+			assert_true(e.fy_sd_n[w] > 0);
+		assert_true(e.c_front > (gd_real)0.9 && e.c_front_sd > 0);
+	}
+}
+
 static void test_ay_gain_state(void **state)
 {
 	struct run_stats st;
@@ -583,6 +615,7 @@ int main(void)
 		cmocka_unit_test(test_deterministic),
 		cmocka_unit_test(test_recovery_visible),
 		cmocka_unit_test(test_gap_restarts),
+		cmocka_unit_test(test_refused_first_step_holds_prior),
 		cmocka_unit_test(test_ay_gain_state),
 	};
 
