@@ -50,6 +50,7 @@ static void usage(FILE *out)
 		"      --print-params    print the truth parameters in truth.ini format and exit\n"
 		"      --list            list the scenarios and exit\n"
 		"  -h, --help            this text\n"
+		"  -V, --version         print the version and exit\n"
 		"Without --log, --truth, --sensors or --replay the log goes to stdout.\n",
 		SIM_FAULTS_MAX);
 }
@@ -103,6 +104,7 @@ int main(int argc, char **argv)
 		{"mu", required_argument, NULL, OPT_MU},
 		{"warmup", required_argument, NULL, OPT_WARMUP},
 		{"help", no_argument, NULL, 'h'},
+		{"version", no_argument, NULL, 'V'},
 		{NULL, 0, NULL, 0},
 	};
 	const char *scenario = NULL, *log_path = NULL, *truth_path = NULL, *sensors_path = NULL;
@@ -113,7 +115,7 @@ int main(int argc, char **argv)
 	sim_run_default_config(&cfg);
 
 	int c;
-	while ((c = getopt_long(argc, argv, "s:l:t:r:f:h", opts, NULL)) != -1) {
+	while ((c = getopt_long(argc, argv, "s:l:t:r:f:hV", opts, NULL)) != -1) {
 		char *end;
 		switch (c) {
 		case 's': scenario = optarg; break;
@@ -179,6 +181,9 @@ int main(int argc, char **argv)
 			return 0;
 		case 'h':
 			usage(stdout);
+			return 0;
+		case 'V':
+			printf("gripsim %s\n", GRIPD_VERSION);
 			return 0;
 		default:
 			usage(stderr);

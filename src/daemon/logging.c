@@ -1,14 +1,51 @@
-/* logging: syslog-priority-prefixed lines on standard error (sd-daemon(3)'s
- * "<N>" convention, which journald parses for processes it runs). */
+/* logging: one line per message on standard error, prefixed with its syslog
+ * priority (sd-daemon(3)'s "<N>" convention) only when standard error is the
+ * journal: a person reading a terminal or a file gets plain lines. */
 #include "logging.h"
 
 #include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static int max_priority = LOG_INFO;
+static bool priority_prefix;
+
+/* systemd.exec(5): for a service whose standard error is connected to the
+ * journal, $JOURNAL_STREAM holds that stream's "DEVICE:INODE" in decimal; it
+ * is inherited by children whose stderr goes elsewhere, so it counts only
+ * when it names the stream that stderr is now. */
+bool log_stderr_is_journal(void)
+{
+	const char *e = getenv("JOURNAL_STREAM");
+	unsigned long long dev, ino;
+	struct stat st;
+	char *end;
+
+	if (e == NULL || *e < '0' || *e > '9')
+		return false;
+	errno = 0;
+	dev = strtoull(e, &end, 10);
+	if (errno != 0 || *end != ':' || end[1] < '0' || end[1] > '9')
+		return false;
+	ino = strtoull(end + 1, &end, 10);
+	if (errno != 0 || *end != '\0')
+		return false;
+	if (isatty(STDERR_FILENO) || fstat(STDERR_FILENO, &st) < 0)
+		return false;
+	return (unsigned long long)st.st_dev == dev && (unsigned long long)st.st_ino == ino;
+}
+
+void log_open(void)
+{
+	int saved = errno;
+
+	priority_prefix = log_stderr_is_journal();
+	errno = saved;
+}
 
 void log_set_max_priority(int prio)
 {
@@ -30,7 +67,10 @@ void log_msg(int prio, const char *fmt, ...)
 
 	if (prio > max_priority)
 		return;
-	n = snprintf(buf, sizeof(buf), "<%d>gripd: ", prio);
+	if (priority_prefix)
+		n = snprintf(buf, sizeof(buf), "<%d>gripd: ", prio);
+	else
+		n = snprintf(buf, sizeof(buf), "gripd: ");
 	if (n < 0)
 		return;
 	va_start(ap, fmt);

@@ -69,6 +69,7 @@ int main(int argc, char **argv)
 	struct options opt;
 	int rc;
 
+	log_open();
 	if (options_parse(&opt, argc, argv, stderr) < 0)
 		return GRIPD_EXIT_USAGE;
 	if (opt.help) {

@@ -748,6 +748,28 @@ static void append(size_t size, size_t *pos, int k)
 		*pos = size - 1;
 }
 
+/* The estimate signals that were sent as their field's nearest end:
+ * " NAME=count" each, or " NAME" each when !with_counts. */
+static void append_saturated(const struct service *s, char *buf, size_t size, size_t *pos,
+			     bool with_counts)
+{
+	int i, e;
+
+	for (i = 0; i < s->n_outputs; i++)
+		for (e = 0; e < CONFIG_EST_X_MAX; e++) {
+			unsigned n = s->outputs[i].saturated[e];
+
+			if (n == 0)
+				continue;
+			if (with_counts)
+				append(size, pos, snprintf(buf + *pos, size - *pos, " %s=%u",
+							   s->outputs[i].sig[e]->name, n));
+			else
+				append(size, pos, snprintf(buf + *pos, size - *pos, " %s",
+							   s->outputs[i].sig[e]->name));
+		}
+}
+
 int service_format_counters(const struct service *s, char *buf, size_t size)
 {
 	const struct observer_counters *oc = observer_counters(&s->obs);
@@ -761,11 +783,17 @@ int service_format_counters(const struct service *s, char *buf, size_t size)
 	       snprintf(buf + pos, size - pos,
 			"service: frames=%u unknown_id=%u error_frames=%u bus_off=%u steps=%u steps_refused=%u "
 			"steps_skipped=%u filter_resets=%u time_backwards=%u frames_out=%u "
-			"frames_out_valid=%u heartbeats=%u encode_saturated=%u encode_failed=%u\n",
+			"frames_out_valid=%u heartbeats=%u encode_saturated=%u",
 			s->n.frames, s->n.unknown_id, s->n.error_frames, s->n.bus_off, s->n.steps,
 			s->n.steps_refused, s->n.steps_skipped, s->n.filter_resets,
 			s->n.time_backwards, s->n.frames_out, s->n.frames_out_valid, s->n.heartbeats,
-			s->n.encode_saturated, s->n.encode_failed));
+			s->n.encode_saturated));
+	if (s->n.encode_saturated) {
+		append(size, &pos, snprintf(buf + pos, size - pos, " (of"));
+		append_saturated(s, buf, size, &pos, false);
+		append(size, &pos, snprintf(buf + pos, size - pos, ")"));
+	}
+	append(size, &pos, snprintf(buf + pos, size - pos, " encode_failed=%u\n", s->n.encode_failed));
 	for (i = 0; i < s->n_msgs; i++) {
 		append(size, &pos, snprintf(buf + pos, size - pos, "message %s: ", s->msgs[i].name));
 		append(size, &pos, supervise_counters_format(&s->msgs[i].sup.n, buf + pos, size - pos));
@@ -789,16 +817,7 @@ int service_format_counters(const struct service *s, char *buf, size_t size)
 			oc->mu_gated, oc->mu_raised, oc->learn_steps, oc->mu_step_capped));
 	if (s->n.encode_saturated) {
 		append(size, &pos, snprintf(buf + pos, size - pos, "saturated:"));
-		for (i = 0; i < s->n_outputs; i++) {
-			int e;
-
-			for (e = 0; e < CONFIG_EST_X_MAX; e++)
-				if (s->outputs[i].saturated[e])
-					append(size, &pos,
-					       snprintf(buf + pos, size - pos, " %s=%u",
-							s->outputs[i].sig[e]->name,
-							s->outputs[i].saturated[e]));
-		}
+		append_saturated(s, buf, size, &pos, true);
 		append(size, &pos, snprintf(buf + pos, size - pos, "\n"));
 	}
 	return (int)pos;

@@ -9,6 +9,7 @@
  * configured with -DGRIPD_REAL=float (scripts/bench.sh does both). */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +23,9 @@
 #define DT 0.01
 #define N_INPUTS 1000 /* 10 s: the chicane, then straight */
 #define MAX_STEPS 200000
+#define STR_(x) #x
+#define STR(x) STR_(x)
+#define STEPS_RANGE "expected a number of steps, 0 to " STR(MAX_STEPS)
 
 static struct observer_input inputs[N_INPUTS];
 static double times_ns[MAX_STEPS];
@@ -69,26 +73,86 @@ static double now_ns(void)
 	return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
 }
 
+static void usage(FILE *out)
+{
+	fputs("Usage: gripd-bench [STEPS]\n"
+	      "       gripd-bench --count N\n"
+	      "Times one observer step (predict + update) on a built-in chicane and prints\n"
+	      "the median, 99th percentile and worst, and the filter's memory footprint.\n"
+	      "\n"
+	      "  STEPS          steps to time, 0 to " STR(MAX_STEPS) " (default 100000)\n"
+	      "  -n, --count N  run N steps without timing them (for callgrind: run with N\n"
+	      "                 and with 0 and subtract)\n"
+	      "  -h, --help     print this help and exit\n"
+	      "  -V, --version  print the version and exit\n"
+	      "\n"
+	      "GRIPD_BENCH_AY_GAIN=1 benchmarks the filter with the ay gain estimated.\n"
+	      "Exit status: 0 done, 1 the observer refused its defaults, 2 usage.\n",
+	      out);
+}
+
+/* "PROG: WHAT 'ARG'[: WHY]" and a pointer to --help; the usage status. */
+static int usage_error(const char *what, const char *arg, const char *why)
+{
+	fprintf(stderr, "gripd-bench: %s '%s'%s%s\nTry 'gripd-bench --help'.\n", what, arg, why ? ": " : "",
+		why ? why : "");
+	return 2;
+}
+
+/* A whole argument as a step count in [0, MAX_STEPS], else -EINVAL. */
+static int parse_steps(const char *arg, long *ret)
+{
+	char *end;
+	long v;
+
+	errno = 0;
+	v = strtol(arg, &end, 10);
+	if (errno != 0 || end == arg || *end != '\0' || v < 0 || v > MAX_STEPS)
+		return -EINVAL;
+	*ret = v;
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
+	static const struct option longopts[] = {
+		{ "count", required_argument, NULL, 'n' },
+		{ "help", no_argument, NULL, 'h' },
+		{ "version", no_argument, NULL, 'V' },
+		{ NULL, 0, NULL, 0 },
+	};
 	static struct observer o;
 	struct vehicle_params vp;
 	struct observer_tuning tun;
 	struct observer_output e;
 	long steps = 100000, k;
-	int count_only = 0;
+	int c, count_only = 0;
 	double sink = 0.0;
 
-	if (argc > 2 && strcmp(argv[1], "--count") == 0) {
-		count_only = 1;
-		steps = atol(argv[2]);
-	} else if (argc > 1) {
-		steps = atol(argv[1]);
+	opterr = 0;
+	while ((c = getopt_long(argc, argv, "+:n:hV", longopts, NULL)) != -1) {
+		switch (c) {
+		case 'n':
+			if (parse_steps(optarg, &steps) < 0)
+				return usage_error("--count", optarg, STEPS_RANGE);
+			count_only = 1;
+			break;
+		case 'h':
+			usage(stdout);
+			return 0;
+		case 'V':
+			printf("gripd-bench %s\n", GRIPD_VERSION);
+			return 0;
+		case ':':
+			return usage_error("option", argv[optind - 1], "needs an argument");
+		default:
+			return usage_error("unknown option", argv[optind - 1], NULL);
+		}
 	}
-	if (steps < 0 || steps > MAX_STEPS) {
-		fprintf(stderr, "gripd-bench: steps must be in [0, %d]\n", MAX_STEPS);
-		return 2;
-	}
+	if (argc - optind > (count_only ? 0 : 1))
+		return usage_error("unexpected argument", argv[argc - 1], NULL);
+	if (optind < argc && parse_steps(argv[optind], &steps) < 0)
+		return usage_error("steps", argv[optind], STEPS_RANGE);
 	make_inputs();
 	vehicle_params_defaults(&vp);
 	observer_tuning_defaults(&tun);

@@ -110,7 +110,8 @@ gripd_expect(NAME gripd_saturation_named RC 0
   ARGS --config ${sim_conf} --dbc-input ${dbc} --dbc-output ${CMAKE_CURRENT_BINARY_DIR}/narrow-nis.dbc
        --input ${PROJECT_SOURCE_DIR}/tests/replay/chicane60-faults.log --output /dev/null
   MATCH "^<5>gripd: signal GRIPD_SS_NIS of GRIPD_SIDESLIP at [0-9]+\\.[0-9]{6}: NIS outside the signal's field, sent as its nearest end \\(further ones are counted\\)$"
-        "^<6>gripd: counters: saturated: GRIPD_SS_NIS=[1-9][0-9]*$")
+        "^<6>gripd: counters: saturated: GRIPD_SS_NIS=[1-9][0-9]*$"
+        "^<6>gripd: counters: service: .* encode_saturated=[1-9][0-9]* \\(of GRIPD_SS_NIS\\) encode_failed=")
 gripd_expect(NAME gripd_check_good RC 0 ARGS ${sim} --check
   MATCH "^<6>gripd: [^ ]*gripd-sim.conf: configuration and DBC files are good$")
 

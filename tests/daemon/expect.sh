@@ -22,7 +22,10 @@ done
 
 out=$(mktemp) || exit 2
 trap 'rm -f "$out"' EXIT
-timeout --kill-after=5 "$timeout_s" "$@" <"$stdin" >"$out" 2>&1
+# The messages as the journal receives them: gripd prefixes each line with its
+# priority ("<4>gripd: ...") only when $JOURNAL_STREAM names its stderr, as
+# systemd sets it, so the priorities are checked too.
+JOURNAL_STREAM=$(stat -L -c %d:%i "$out") timeout --kill-after=5 "$timeout_s" "$@" <"$stdin" >"$out" 2>&1
 rc=$?
 cat "$out"
 fail=0

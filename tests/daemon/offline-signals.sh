@@ -39,6 +39,6 @@ status=0
 [ $rc -eq 0 ] || { echo "FAIL: exit status $rc after SIGTERM"; status=1; }
 n=$(grep -c 'counters: lines=' "$tmp/err")
 [ "$n" -eq 2 ] || { echo "FAIL: counters logged $n times, expected 2 (SIGUSR1, exit)"; status=1; }
-grep -q '^<5>gripd: stopped by a signal at line 2$' "$tmp/err" || { echo "FAIL: no stop message"; status=1; }
+grep -q '^gripd: stopped by a signal at line 2$' "$tmp/err" || { echo "FAIL: no stop message"; status=1; }
 [ $status -eq 0 ] && echo "PASS: SIGUSR1 and SIGTERM in offline mode"
 exit $status

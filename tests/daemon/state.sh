@@ -47,7 +47,7 @@ state=$tmp/learned.state
 # 1. First start: no file yet; written at the end.
 run first --state "$state"
 [ $rc -eq 0 ] || fail "first: exit status $rc"
-expect_msg first "^<6>gripd: state file $state: none yet, starting from the configured values$"
+expect_msg first "^gripd: state file $state: none yet, starting from the configured values$"
 [ -s "$state" ] || fail "first: no state file written"
 head -n 1 "$state" | grep -qx 'gripd-learned 1' || fail "first: the file does not start with its magic"
 [ ! -e "$state.tmp" ] || fail "first: the temporary file was left behind"
@@ -59,7 +59,7 @@ run second --state "$state"
 [ $rc -eq 0 ] || fail "second: exit status $rc"
 cf=$(printf '%.4g' "$(value "$tmp/after-first.state" c_front)")
 cr=$(printf '%.4g' "$(value "$tmp/after-first.state" c_rear)")
-expect_msg second "^<6>gripd: state file $state: starting from what was learned \([0-9]+ s of driving\): c_front=$cf\([^)]*\) c_rear=$cr\("
+expect_msg second "^gripd: state file $state: starting from what was learned \([0-9]+ s of driving\): c_front=$cf\([^)]*\) c_rear=$cr\("
 cmp -s "$state" "$tmp/after-first.state" && fail "second: the state file did not change"
 # the yaw-rate zero's evidence: a 12 s log teaches it, not yet the
 # stiffness, which waits for the sensor zeros (docs/model.md)
@@ -73,7 +73,7 @@ cmp -s "$tmp/first.log" "$tmp/second.log" && fail "second: the same estimates as
 cp "$state" "$tmp/after-second.state"
 run forget --state "$state" --forget-state
 [ $rc -eq 0 ] || fail "forget: exit status $rc"
-expect_msg forget "^<5>gripd: --forget-state: not reading $state, starting from the configured values \(the file is replaced at the next save\)$"
+expect_msg forget "^gripd: --forget-state: not reading $state, starting from the configured values \(the file is replaced at the next save\)$"
 cmp -s "$tmp/first.log" "$tmp/forget.log" || fail "forget: the estimates differ from the cold first run's"
 cmp -s "$state" "$tmp/after-first.state" || fail "forget: the file is not the cold run's"
 [ $fails -eq 0 ] && pass "--forget-state: a cold run, the file is the first run's again"
@@ -84,10 +84,10 @@ refused() {
 	local name=$1 re=$2
 	run "$name" --state "$state"
 	[ $rc -eq 0 ] || fail "$name: exit status $rc"
-	expect_msg "$name" "^<4>gripd: state file $state$re; refused, starting from the configured values \(the file is replaced at the next save\)$"
+	expect_msg "$name" "^gripd: state file $state$re; refused, starting from the configured values \(the file is replaced at the next save\)$"
 	cmp -s "$tmp/first.log" "$tmp/$name.log" || fail "$name: the estimates are not the configured values' (the cold run's)"
 	cmp -s "$state" "$tmp/after-first.state" || fail "$name: the file was not replaced by the cold run's"
-	grep -q "^<4>gripd: state file" "$tmp/$name.err" && pass "$name: refused with a warning, a cold run, the file replaced"
+	grep -q "^gripd: state file" "$tmp/$name.err" && pass "$name: refused with a warning, a cold run, the file replaced"
 }
 
 # 4. Corrupt: one character changed.
@@ -133,7 +133,7 @@ fi
 # 10. A file that cannot be written: the replay says so and fails (status 1).
 run unwritable --state "$tmp/no-such-dir/learned.state"
 [ $rc -eq 1 ] || fail "unwritable: exit status $rc, expected 1"
-expect_msg unwritable "^<4>gripd: state file $tmp/no-such-dir/learned.state: not written \(end of the replay\): cannot create $tmp/no-such-dir/learned.state.tmp: No such file or directory$"
+expect_msg unwritable "^gripd: state file $tmp/no-such-dir/learned.state: not written \(end of the replay\): cannot create $tmp/no-such-dir/learned.state.tmp: No such file or directory$"
 
 # 11. Without --state, a replay touches no state file, even with [State] File=.
 withfile=$tmp/with-file.conf

@@ -46,7 +46,7 @@ status=0
 [ $gd_rc -eq 0 ] || { echo "daemon_vcan: FAIL: gripd exit status $gd_rc after SIGTERM"; status=1; }
 [ $rec_rc -eq 0 ] || status=1
 grep -q "SIGHUP: live.conf reloaded" gripd.err || { echo "daemon_vcan: FAIL: no reload message"; status=1; }
-grep -q "^<3>gripd: configuration error: live.conf:[0-9]*: unknown key 'Bogus' in \[Estimator\]" gripd.err &&
+grep -q "^gripd: configuration error: live.conf:[0-9]*: unknown key 'Bogus' in \[Estimator\]" gripd.err &&
 	grep -q "SIGHUP: live.conf not reloaded, keeping the running configuration" gripd.err ||
 	{ echo "daemon_vcan: FAIL: no message for the failed reload"; status=1; }
 grep -q "counters: $if rx_frames=" gripd.err || { echo "daemon_vcan: FAIL: no SocketCAN counters"; status=1; }

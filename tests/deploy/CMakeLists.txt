@@ -121,3 +121,36 @@ if(GRIPD_REAL STREQUAL "double" AND NOT GRIPD_SANITIZE AND TARGET gripd AND TARG
     PASS_REGULAR_EXPRESSION "deploy-guest: PASS[^\n]*\n(.*\n)?GUEST-RESULT: 0"
     FAIL_REGULAR_EXPRESSION "deploy-guest: FAIL")
 endif()
+
+# Every program's command line: --help and --version exit 0, usage errors 2
+# (the twin: /bin/true, which accepts anything, must be caught).
+set(cli_programs "")
+foreach(t ${deploy_programs})
+  list(APPEND cli_programs $<TARGET_FILE:${t}>)
+endforeach()
+add_test(NAME deploy_cli COMMAND ${deploy_dir}/cli-check.sh ${PROJECT_VERSION} ${cli_programs})
+add_test(NAME deploy_cli_catches_no_usage_error COMMAND ${deploy_dir}/cli-check.sh ${PROJECT_VERSION} true)
+set_tests_properties(deploy_cli deploy_cli_catches_no_usage_error PROPERTIES LABELS deploy TIMEOUT 120)
+list(LENGTH deploy_programs n_cli)
+set_tests_properties(deploy_cli PROPERTIES PASS_REGULAR_EXPRESSION "cli-check: PASS: ${n_cli} programs")
+set_tests_properties(deploy_cli_catches_no_usage_error PROPERTIES
+  PASS_REGULAR_EXPRESSION "FAIL: true -h: no 'Usage: true'[^\n]*\n.*FAIL: true -Z: exit status 0, expected 2.*cli-check: FAILED")
+
+# gripd's "<N>" priority prefixes only when stderr is the journal; the twin,
+# a program that always writes them, must be caught.
+if(TARGET gripd)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/always-prefixed.sh
+       "#!/bin/sh\necho '<6>gripd: x.conf: configuration and DBC files are good' >&2\n")
+  file(CHMOD ${CMAKE_CURRENT_BINARY_DIR}/always-prefixed.sh PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE
+       GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  add_test(NAME deploy_journal_prefix
+    COMMAND ${deploy_dir}/journal-check.sh $<TARGET_FILE:gripd> ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf)
+  add_test(NAME deploy_journal_prefix_catches_always
+    COMMAND ${deploy_dir}/journal-check.sh ${CMAKE_CURRENT_BINARY_DIR}/always-prefixed.sh
+            ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf)
+  set_tests_properties(deploy_journal_prefix deploy_journal_prefix_catches_always PROPERTIES
+    LABELS "deploy;daemon" TIMEOUT 60)
+  set_tests_properties(deploy_journal_prefix PROPERTIES PASS_REGULAR_EXPRESSION "journal-check: PASS")
+  set_tests_properties(deploy_journal_prefix_catches_always PROPERTIES
+    PASS_REGULAR_EXPRESSION "FAIL: file: expected a line matching[^\n]*\n.*FAIL: terminal.*journal-check: FAILED")
+endif()
