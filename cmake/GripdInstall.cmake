@@ -1,5 +1,6 @@
 # Install rules for everything a gateway needs besides the programs: DBC
-# files, configurations, systemd units, networkd examples, manual pages.
+# files, configurations, systemd units, networkd examples, manual pages; and
+# for an embedder: libgripd.a, its headers and gripd.pc.
 # Paths follow GNUInstallDirs, so a distribution build
 #   cmake -DCMAKE_INSTALL_PREFIX=/usr ...  &&  DESTDIR=... cmake --install .
 # puts gripd in /usr/sbin, the example configuration in /etc/gripd, the data
@@ -37,7 +38,7 @@ option(GRIPD_INSTALL_VCAN
        "Install 80-vcan0.netdev/.network active (a HIL bench image), not as .example files" OFF)
 
 # --- the unit, with this build's paths ---------------------------------------
-configure_file(${PROJECT_SOURCE_DIR}/systemd/gripd.service
+configure_file(${PROJECT_SOURCE_DIR}/systemd/gripd.service.in
                ${PROJECT_BINARY_DIR}/systemd/gripd.service @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/systemd/gripd.service
         DESTINATION ${GRIPD_SYSTEMD_UNITDIR})
@@ -94,8 +95,37 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf)
           DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/gripd)
 endif()
 
+# --- the library, for programs that embed the estimator -----------------------
+# libgripd.a, its public headers and gripd.pc:
+#   cc prog.c $(pkg-config --cflags --libs gripd)
+# Static only: the API puts the filter on the caller's storage (struct
+# observer and friends), so any change inside a struct changes the ABI, and
+# the scalar type (GRIPD_REAL) changes it too. A shared library with a
+# versioned soname would promise a stability that 0.x does not keep; a
+# program links the copy it was compiled against.
+install(TARGETS gripd_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/gripd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.h")
+# ${prefix}-relative paths where GNUInstallDirs gives relative ones, so that
+# PKG_CONFIG_SYSROOT_DIR works on a DESTDIR staging tree.
+foreach(_gripd_pc_dir LIBDIR INCLUDEDIR)
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_${_gripd_pc_dir}}")
+    set(GRIPD_PC_${_gripd_pc_dir} "${CMAKE_INSTALL_${_gripd_pc_dir}}")
+  else()
+    set(GRIPD_PC_${_gripd_pc_dir} "\${prefix}/${CMAKE_INSTALL_${_gripd_pc_dir}}")
+  endif()
+endforeach()
+# The headers' scalar type must be the library's (include/gripd/real.h).
+if(GRIPD_REAL STREQUAL "float")
+  set(GRIPD_PC_CFLAGS " -DGRIPD_REAL_FLOAT=1")
+else()
+  set(GRIPD_PC_CFLAGS "")
+endif()
+configure_file(${PROJECT_SOURCE_DIR}/cmake/gripd.pc.in ${PROJECT_BINARY_DIR}/gripd.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/gripd.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
 # --- manual pages ---------------------------------------------------------------
-foreach(_gripd_page gripd.8 gripd.conf.5)
+foreach(_gripd_page gripd.8 gripd.conf.5 gripsim.1)
   if(EXISTS ${PROJECT_SOURCE_DIR}/docs/man/${_gripd_page})
     string(REGEX REPLACE ".*\\.([0-9])$" "\\1" _gripd_section ${_gripd_page})
     install(FILES ${PROJECT_SOURCE_DIR}/docs/man/${_gripd_page}

@@ -59,7 +59,8 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/broken/gripd.conf.5 "${man5_text}")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/broken/gripd.8
      ".TH GRIPD 8\n.SH NAME\ngripd \\- broken on purpose\n.SH SYNOPSIS\n.BOGUS gripd\n")
 
-add_test(NAME deploy_man_lint COMMAND ${man_check} lint ${man8} ${man5})
+set(man1 ${PROJECT_SOURCE_DIR}/docs/man/gripsim.1)
+add_test(NAME deploy_man_lint COMMAND ${man_check} lint ${man8} ${man5} ${man1})
 add_test(NAME deploy_man_lint_catches_warning COMMAND ${man_check} lint ${CMAKE_CURRENT_BINARY_DIR}/broken/gripd.8)
 add_test(NAME deploy_man_keys COMMAND ${man_check} keys ${config_c} ${man5})
 add_test(NAME deploy_man_keys_catches_missing_key
@@ -70,6 +71,24 @@ set_tests_properties(deploy_man_lint_catches_warning PROPERTIES
   PASS_REGULAR_EXPRESSION "macro 'BOGUS' not defined[^\n]*\n.*man-check: FAIL: groff warns")
 set_tests_properties(deploy_man_keys_catches_missing_key PROPERTIES
   PASS_REGULAR_EXPRESSION "FAIL: key MaxCounterDelta= is not in[^\n]*\n.*FAIL: [^\n]*documents MaxCounterJump=")
+
+# What a reader tries from the pages: synopses that render every option,
+# references to gripd's own pages that exist, gripsim scenarios that exist;
+# the twin has one of each wrong.
+if(TARGET gripsim)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/broken/refs.8
+       ".TH REFS 8\n.SH SYNOPSIS\n.SY gripd\n.OP \\-v | \\-q\n.YS\n.SH EXAMPLES\n.EX\n"
+       "gripsim \\-\\-scenario chicane \\-\\-replay vcan0\n.EE\n.SH \"SEE ALSO\"\n.BR gripd\\-bench (1)\n")
+  add_test(NAME deploy_man_refs COMMAND ${man_check} refs $<TARGET_FILE:gripsim>
+           ${PROJECT_SOURCE_DIR}/docs/man ${man8} ${man5} ${man1})
+  add_test(NAME deploy_man_refs_catches_broken COMMAND ${man_check} refs $<TARGET_FILE:gripsim>
+           ${PROJECT_SOURCE_DIR}/docs/man ${CMAKE_CURRENT_BINARY_DIR}/broken/refs.8)
+  set_tests_properties(deploy_man_refs deploy_man_refs_catches_broken PROPERTIES LABELS deploy TIMEOUT 60)
+  set_tests_properties(deploy_man_refs PROPERTIES
+    PASS_REGULAR_EXPRESSION "man-check: PASS: references, synopses and scenarios")
+  set_tests_properties(deploy_man_refs_catches_broken PROPERTIES
+    PASS_REGULAR_EXPRESSION "FAIL: refs.8: '.OP .-v | .-q' has 3 words[^\n]*\n.*FAIL: refs.8 refers to gripd-bench .1.[^\n]*\n.*FAIL: refs.8: gripsim has no scenario 'chicane'")
+endif()
 
 # gripd under systemd in a guest that boots it (tests/vcan/systemd-guest.sh
 # --bare: vcan0 comes from our own 80-vcan0.netdev/.network). The installed
@@ -154,3 +173,20 @@ if(TARGET gripd)
   set_tests_properties(deploy_journal_prefix_catches_always PROPERTIES
     PASS_REGULAR_EXPRESSION "FAIL: file: expected a line matching[^\n]*\n.*FAIL: terminal.*journal-check: FAILED")
 endif()
+
+# An out-of-tree program built against the staged library with pkg-config;
+# the twin expects the other scalar type and must be caught.
+if(GRIPD_REAL STREQUAL "float")
+  set(other_real double)
+else()
+  set(other_real float)
+endif()
+add_test(NAME deploy_pkgconfig
+  COMMAND ${deploy_dir}/pkgconfig-check.sh ${deploy_dir}/embed/embed.c ${GRIPD_DEPLOY_STAGE} ${GRIPD_REAL})
+add_test(NAME deploy_pkgconfig_catches_wrong_real
+  COMMAND ${deploy_dir}/pkgconfig-check.sh ${deploy_dir}/embed/embed.c ${GRIPD_DEPLOY_STAGE} ${other_real})
+set_tests_properties(deploy_pkgconfig deploy_pkgconfig_catches_wrong_real PROPERTIES
+  LABELS deploy TIMEOUT 120 FIXTURES_REQUIRED deploy_stage)
+set_tests_properties(deploy_pkgconfig PROPERTIES PASS_REGULAR_EXPRESSION "pkgconfig-check: PASS")
+set_tests_properties(deploy_pkgconfig_catches_wrong_real PROPERTIES
+  PASS_REGULAR_EXPRESSION "FAIL: the program ran on another scalar type than ${other_real}")

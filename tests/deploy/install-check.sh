@@ -42,6 +42,12 @@ for p in "${programs[@]}"; do
 done
 for f in "$src"/dbc/*.dbc; do expect+=("/usr/share/gripd/dbc/$(basename "$f")"); done
 for f in "$src"/conf/*.conf; do expect+=("/usr/share/gripd/conf/$(basename "$f")"); done
+# The library for embedders: Debian's multiarch libdir (GNUInstallDirs uses
+# it for prefix /usr on Debian), the headers, the pkg-config file.
+multiarch=$(${CC:-cc} -print-multiarch 2>/dev/null || true)
+if [ -f /etc/debian_version ] && [ -n "$multiarch" ]; then libdir=/usr/lib/$multiarch; else libdir=/usr/lib; fi
+expect+=("$libdir/libgripd.a" "$libdir/pkgconfig/gripd.pc")
+for f in "$src"/include/gripd/*.h; do expect+=("/usr/include/gripd/$(basename "$f")"); done
 expect+=(
 	/etc/gripd/gripd.conf.example
 	"$unitdir/gripd.service"
@@ -50,7 +56,7 @@ expect+=(
 	"$networkdir/80-can0.network.example"
 	/usr/share/doc/gripd/examples/realtime.conf.example
 )
-for page in gripd.8 gripd.conf.5; do
+for page in gripd.8 gripd.conf.5 gripsim.1; do
 	[ ! -f "$src/docs/man/$page" ] || expect+=("/usr/share/man/man${page##*.}/$page")
 done
 
@@ -61,8 +67,8 @@ for p in "${programs[@]}"; do
 	case $p in gripd) f=/usr/sbin/gripd ;; *) f=/usr/bin/$p ;; esac
 	[ ! -f "$stage$f" ] || [ -x "$stage$f" ] || bad "$f is not executable"
 done
-# Nothing installed but the expected files (no stray headers, no static
-# library, nothing under /usr/etc or /usr/local).
+# Nothing installed but the expected files (no private headers, no test
+# programs, nothing under /usr/etc or /usr/local).
 while IFS= read -r f; do
 	f=${f#"$stage"}
 	found=0
@@ -111,6 +117,18 @@ if [ -f "$ex" ]; then
 			cat "$work/check-sim.log"; bad "the installed gripd rejects the installed gripd-sim.conf"
 		fi
 		"$stage/usr/sbin/gripd" --version | grep -q '^gripd [0-9]' || bad "gripd --version prints no version"
+	fi
+fi
+
+# gripd.pc names the installed folders and this build's scalar type.
+pc=$stage$libdir/pkgconfig/gripd.pc
+if [ -f "$pc" ]; then
+	grep -qx 'prefix=/usr' "$pc" || bad "gripd.pc: prefix is not /usr: $(grep '^prefix=' "$pc")"
+	grep -qx "libdir=\${prefix}${libdir#/usr}" "$pc" || bad "gripd.pc: libdir is not $libdir: $(grep '^libdir=' "$pc")"
+	if [ "$real" = float ]; then
+		grep -q '^Cflags:.*-DGRIPD_REAL_FLOAT=1' "$pc" || bad "gripd.pc: a float build without -DGRIPD_REAL_FLOAT=1"
+	else
+		! grep -q 'GRIPD_REAL_FLOAT' "$pc" || bad "gripd.pc: a double build with GRIPD_REAL_FLOAT"
 	fi
 fi
 

@@ -11,6 +11,12 @@
 #       parser reads. The parser has no single key table: the keys are taken
 #       from its calls and tables, and the test fails when it finds too few
 #       (the parser was rewritten: update the patterns here).
+#   man-check.sh refs GRIPSIM MANDIR PAGE...
+#       what a reader would try from each page works: every .OP has at most
+#       an option and its argument (groff drops the rest: "\-v | \-q" lost
+#       its \-q); every page of gripd's own that a page refers to (gripd(8),
+#       gripsim(1), ...) is in MANDIR; every scenario an example gives to
+#       gripsim (--scenario/-s NAME) is one that GRIPSIM --list knows.
 set -euo pipefail
 mode=$1; shift
 fail=0
@@ -78,6 +84,37 @@ keys)
 		grep -qx -- "$k" <<<"$keys" || bad "$(basename "$page") documents $k=, which the parser does not read"
 	done
 	[ $fail = 0 ] && echo "man-check: PASS: all $nk keys and $ns sections documented" && echo "man-check: keys:" $keys
+	;;
+refs)
+	gripsim=$1 mandir=$2; shift 2
+	own='gripd|gripd\.conf|gripsim|gripd-example|gripd-bench'
+	scenarios=$("$gripsim" --list | awk '{print $1}')
+	[ -n "$scenarios" ] || bad "$gripsim --list lists no scenario"
+	for page in "$@"; do
+		[ -f "$page" ] || { bad "$page not found"; continue; }
+		name=$(basename "$page")
+		n_op=0 n_ref=0 n_sc=0
+		# .OP option [argument]: a third word is dropped by groff
+		while IFS= read -r line; do
+			n_op=$((n_op + 1))
+			read -r -a words <<<"${line#.OP}"
+			[ ${#words[@]} -le 2 ] || bad "$name: '$line' has ${#words[@]} words; .OP renders only 2 (use .RB [ ... ])"
+		done < <(grep -E '^\.OP( |$)' "$page")
+		# references to gripd's own pages: NAME (N) or NAME(N), \- for -
+		while read -r ref; do
+			n_ref=$((n_ref + 1))
+			p=$(sed -E 's/[[:space:]]*\(([0-9])\)$/.\1/' <<<"$ref")
+			[ -f "$mandir/$p" ] || bad "$name refers to $ref, which is not in $mandir"
+		done < <(sed 's/\\-/-/g; s/\\f[BIRP]//g' "$page" | grep -oE "(^|[ ,])($own) ?\([1-8]\)" | sed -E 's/^[ ,]//' | sort -u)
+		# scenarios given to gripsim in the page
+		while read -r sc; do
+			n_sc=$((n_sc + 1))
+			grep -qx -- "$sc" <<<"$scenarios" || bad "$name: gripsim has no scenario '$sc' ($gripsim --list)"
+		done < <(sed 's/\\-/-/g' "$page" | grep -E '(^|[ |])gripsim ' |
+			grep -oE '(--scenario[ =]|-s )[A-Za-z0-9_-]+' | sed -E 's/^(--scenario[ =]|-s )//' | sort -u)
+		echo "man-check: $name: $n_op .OP lines, $n_ref references to gripd's pages, $n_sc gripsim scenarios checked"
+	done
+	[ $fail = 0 ] && echo "man-check: PASS: references, synopses and scenarios"
 	;;
 *) echo "man-check: unknown mode $mode" >&2; exit 2 ;;
 esac

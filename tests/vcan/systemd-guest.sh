@@ -9,7 +9,7 @@
 # Differences from guest.sh:
 #  - a DEST that starts with / is placed at that path in the guest's root file
 #    system before boot (units, .netdev/.network files, configuration), e.g.
-#    --file systemd/gripd.service:/etc/systemd/system/gripd.service; a
+#    --file build/systemd/gripd.service:/etc/systemd/system/gripd.service; a
 #    relative DEST goes into the run folder as with guest.sh.
 #  - --bare: no vcan0 .netdev/.network of the harness (the test brings its
 #    own); the script still gets GRIPD_CAN_IF=vcan0 and runs once it is up.
