@@ -1,94 +1,241 @@
-/* truth.ini: one table maps each key to its field, unit conversion and range. */
+/* The truth's --params file in gripd.conf's dialect: one table maps each key to its field, unit and range. */
 #include "sim_truthfile.h"
 
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
+#include <strings.h>
+
+#include "gripd/config.h"
 
 #define SIM_G 9.80665
-#define DEG_PER_G (M_PI / 180.0 / SIM_G) /* deg/g to rad per m/s^2 */
+
+/* How a value is written and read. */
+enum kind {
+	K_PLAIN,    /* field = value, in the unit of the table */
+	K_PER_G,    /* value in rad/g (gripd.conf's RollGradient=), field in rad per m/s^2 */
+	K_TIMESPAN, /* gripd.conf's time span ("80ms", a bare number is seconds), field in s */
+	K_DRIVE,    /* Drive=fwd|rwd|awd, with AWDFrontShare= for awd: field is the front share */
+};
 
 struct key {
 	const char *section, *name;
-	size_t offset;      /* into struct sim_vehicle_params */
-	double to_si;       /* field = file value * to_si */
-	double min, max;    /* in the file's unit */
+	size_t offset;   /* into the struct the table describes */
+	enum kind kind;
+	double min, max; /* in the file's unit */
+	const char *unit;
+	const char *old_section, *old_name; /* the same in the old dialect, refused with a pointer here */
 };
 
 #define V(f) offsetof(struct sim_vehicle_params, f)
 #define TF(f) (offsetof(struct sim_vehicle_params, tyre_front) + offsetof(struct sim_tyre_params, f))
 #define TR(f) (offsetof(struct sim_vehicle_params, tyre_rear) + offsetof(struct sim_tyre_params, f))
+#define VK(k, f, lo, hi, u, os, on) {"Vehicle", k, V(f), K_PLAIN, lo, hi, u, os, on}
 
+/* [Vehicle]: the keys gripd.conf has too carry its names and units (docs/gripd.conf.md). */
 static const struct key keys[] = {
-	{"vehicle", "mass_kg", V(mass_kg), 1.0, 100.0, 10000.0},
-	{"vehicle", "yaw_inertia_kgm2", V(yaw_inertia_kgm2), 1.0, 100.0, 20000.0},
-	{"vehicle", "cg_to_front_m", V(cg_to_front_m), 1.0, 0.1, 5.0},
-	{"vehicle", "cg_to_rear_m", V(cg_to_rear_m), 1.0, 0.1, 5.0},
-	{"vehicle", "track_front_m", V(track_front_m), 1.0, 0.5, 3.0},
-	{"vehicle", "track_rear_m", V(track_rear_m), 1.0, 0.5, 3.0},
-	{"vehicle", "cg_height_m", V(cg_height_m), 1.0, 0.1, 2.0},
-	{"vehicle", "width_m", V(width_m), 1.0, 0.5, 3.0},
-	{"vehicle", "front_overhang_m", V(front_overhang_m), 1.0, 0.0, 3.0},
-	{"vehicle", "rear_overhang_m", V(rear_overhang_m), 1.0, 0.0, 3.0},
-	{"vehicle", "steer_ratio", V(steer_ratio), 1.0, 5.0, 30.0},
-	{"vehicle", "wheel_radius_m", V(wheel_radius_m), 1.0, 0.1, 1.0},
-	{"suspension", "roll_gradient_deg_per_g", V(roll_gradient_rad_per_mps2), DEG_PER_G, 0.0, 20.0},
-	{"suspension", "roll_freq_hz", V(roll_freq_hz), 1.0, 0.2, 10.0},
-	{"suspension", "roll_damping", V(roll_damping), 1.0, 0.05, 3.0},
-	{"suspension", "roll_front_share", V(roll_front_share), 1.0, 0.0, 1.0},
-	{"suspension", "pitch_gradient_deg_per_g", V(pitch_gradient_rad_per_mps2), DEG_PER_G, 0.0, 20.0},
-	{"suspension", "pitch_freq_hz", V(pitch_freq_hz), 1.0, 0.2, 10.0},
-	{"suspension", "pitch_damping", V(pitch_damping), 1.0, 0.05, 3.0},
-	{"suspension", "load_lag_s", V(load_lag_s), 1.0, 0.001, 1.0},
-	{"resistance", "cda_m2", V(cda_m2), 1.0, 0.0, 10.0},
-	{"resistance", "air_density_kg_m3", V(air_density_kg_m3), 1.0, 0.5, 2.0},
-	{"resistance", "rolling_resistance", V(rolling_resistance), 1.0, 0.0, 0.1},
-	{"driveline", "brake_front_share", V(brake_front_share), 1.0, 0.0, 1.0},
-	{"driveline", "drive_front_share", V(drive_front_share), 1.0, 0.0, 1.0},
-	{"driveline", "grip_use_max", V(grip_use_max), 1.0, 0.1, 1.0},
-#define TYRE(sec, M)                                                                            \
-	{sec, "c_alpha0_n_per_rad", M(c_alpha0_n_per_rad), 1.0, 1000.0, 500000.0},             \
-	{sec, "fz0_n", M(fz0_n), 1.0, 100.0, 50000.0},                                          \
-	{sec, "q_cz", M(q_cz), 1.0, -1.0, 1.0},                                                 \
-	{sec, "q_mu", M(q_mu), 1.0, -1.0, 1.0},                                                 \
-	{sec, "c_shape", M(c_shape), 1.0, 1.0, 2.0},                                            \
-	{sec, "e_curv", M(e_curv), 1.0, -5.0, 0.99},                                            \
-	{sec, "relax_len_m", M(relax_len_m), 1.0, 0.01, 5.0},                                   \
-	{sec, "c_kappa_per_fz", M(c_kappa_per_fz), 1.0, 1.0, 100.0}
-	TYRE("tyre_front", TF),
-	TYRE("tyre_rear", TR),
+	VK("Mass", mass_kg, 100.0, 10000.0, "kg", "vehicle", "mass_kg"),
+	VK("YawInertia", yaw_inertia_kgm2, 100.0, 20000.0, "kg m^2", "vehicle", "yaw_inertia_kgm2"),
+	VK("L1", cg_to_front_m, 0.1, 5.0, "m", "vehicle", "cg_to_front_m"),
+	VK("L2", cg_to_rear_m, 0.1, 5.0, "m", "vehicle", "cg_to_rear_m"),
+	VK("TrackFront", track_front_m, 0.5, 3.0, "m", "vehicle", "track_front_m"),
+	VK("TrackRear", track_rear_m, 0.5, 3.0, "m", "vehicle", "track_rear_m"),
+	VK("CGHeight", cg_height_m, 0.1, 2.0, "m", "vehicle", "cg_height_m"),
+	VK("Width", width_m, 0.5, 3.0, "m", "vehicle", "width_m"),
+	VK("FrontOverhang", front_overhang_m, 0.0, 3.0, "m", "vehicle", "front_overhang_m"),
+	VK("RearOverhang", rear_overhang_m, 0.0, 3.0, "m", "vehicle", "rear_overhang_m"),
+	VK("SteeringRatio", steer_ratio, 5.0, 30.0, "1", "vehicle", "steer_ratio"),
+	VK("WheelRadius", wheel_radius_m, 0.1, 1.0, "m", "vehicle", "wheel_radius_m"),
+	{"Vehicle", "RollGradient", V(roll_gradient_rad_per_mps2), K_PER_G, 0.0, 0.35, "rad/g (deg/g x pi/180)",
+	 "suspension", "roll_gradient_deg_per_g"},
+	VK("RollFrequency", roll_freq_hz, 0.2, 10.0, "Hz", "suspension", "roll_freq_hz"),
+	VK("RollDamping", roll_damping, 0.05, 3.0, "1", "suspension", "roll_damping"),
+	VK("RollFrontShare", roll_front_share, 0.0, 1.0, "1", "suspension", "roll_front_share"),
+	{"Vehicle", "PitchGradient", V(pitch_gradient_rad_per_mps2), K_PER_G, 0.0, 0.35, "rad/g (deg/g x pi/180)",
+	 "suspension", "pitch_gradient_deg_per_g"},
+	VK("PitchFrequency", pitch_freq_hz, 0.2, 10.0, "Hz", "suspension", "pitch_freq_hz"),
+	VK("PitchDamping", pitch_damping, 0.05, 3.0, "1", "suspension", "pitch_damping"),
+	{"Vehicle", "LoadLag", V(load_lag_s), K_TIMESPAN, 0.001, 1.0, "time span", "suspension", "load_lag_s"},
+	VK("DragArea", cda_m2, 0.0, 10.0, "m^2", "resistance", "cda_m2"),
+	VK("AirDensity", air_density_kg_m3, 0.5, 2.0, "kg/m^3", "resistance", "air_density_kg_m3"),
+	VK("RollingResistance", rolling_resistance, 0.0, 0.1, "1", "resistance", "rolling_resistance"),
+	VK("BrakeFrontShare", brake_front_share, 0.0, 1.0, "1", "driveline", "brake_front_share"),
+	{"Vehicle", "Drive", V(drive_front_share), K_DRIVE, 0.0, 1.0, "fwd, rwd, or awd with AWDFrontShare=",
+	 "driveline", "drive_front_share"},
+	VK("GripUseMax", grip_use_max, 0.1, 1.0, "1", "driveline", "grip_use_max"),
+#define TYRE(sec, M, os)                                                                                        \
+	{sec, "CorneringStiffness", M(c_alpha0_n_per_rad), K_PLAIN, 1000.0, 500000.0, "N/rad at NominalLoad=",  \
+	 os, "c_alpha0_n_per_rad"},                                                                             \
+	{sec, "NominalLoad", M(fz0_n), K_PLAIN, 100.0, 50000.0, "N", os, "fz0_n"},                              \
+	{sec, "StiffnessLoadCoefficient", M(q_cz), K_PLAIN, -1.0, 1.0, "1", os, "q_cz"},                        \
+	{sec, "GripLoadCoefficient", M(q_mu), K_PLAIN, -1.0, 1.0, "1", os, "q_mu"},                             \
+	{sec, "ShapeFactor", M(c_shape), K_PLAIN, 1.0, 2.0, "1", os, "c_shape"},                                \
+	{sec, "CurvatureFactor", M(e_curv), K_PLAIN, -5.0, 0.99, "1", os, "e_curv"},                            \
+	{sec, "RelaxationLength", M(relax_len_m), K_PLAIN, 0.01, 5.0, "m", os, "relax_len_m"},                  \
+	{sec, "SlipStiffnessPerLoad", M(c_kappa_per_fz), K_PLAIN, 1.0, 100.0, "Fx/Fz per unit slip", os, "c_kappa_per_fz"}
+	TYRE("TyreFront", TF, "tyre_front"),
+	TYRE("TyreRear", TR, "tyre_rear"),
 #undef TYRE
 };
-
 #define N_KEYS (sizeof(keys) / sizeof(keys[0]))
 
-/* [sensors]: optional, each key defaulting to sim_sensor_default_params()
- * (so that a file written before the section existed still reads). */
+/* [Sensors]: optional, each key defaulting to sim_sensor_default_params(),
+ * in the units of the sensors' data sheets (gripd.conf has no such section). */
 #define S(f) offsetof(struct sim_sensor_params, f)
+#define SK(k, f, lo, hi, u, on) {"Sensors", k, S(f), K_PLAIN, lo, hi, u, "sensors", on}
 static const struct key sensor_keys[] = {
-	{"sensors", "yaw_rate_offset_degps", S(yaw_bias_degps), 1.0, -5.0, 5.0},
-	{"sensors", "yaw_rate_noise_degps", S(yaw_noise_degps), 1.0, 0.0, 5.0},
-	{"sensors", "ay_offset_mps2", S(ay_bias_mps2), 1.0, -2.0, 2.0},
-	{"sensors", "ay_noise_mps2", S(ay_noise_mps2), 1.0, 0.0, 2.0},
-	{"sensors", "ax_offset_mps2", S(ax_bias_mps2), 1.0, -2.0, 2.0},
-	{"sensors", "ax_noise_mps2", S(ax_noise_mps2), 1.0, 0.0, 2.0},
-	{"sensors", "swa_offset_deg", S(swa_offset_deg), 1.0, -20.0, 20.0},
-	{"sensors", "swa_noise_deg", S(swa_noise_deg), 1.0, 0.0, 10.0},
-	{"sensors", "swa_speed_noise_degps", S(swa_speed_noise_degps), 1.0, 0.0, 100.0},
-	{"sensors", "wheel_speed_noise_kmh", S(ws_noise_kmh), 1.0, 0.0, 5.0},
-	{"sensors", "wheel_radius_error_fl", S(ws_scale_err[SIM_FL]), 1.0, -0.1, 0.1},
-	{"sensors", "wheel_radius_error_fr", S(ws_scale_err[SIM_FR]), 1.0, -0.1, 0.1},
-	{"sensors", "wheel_radius_error_rl", S(ws_scale_err[SIM_RL]), 1.0, -0.1, 0.1},
-	{"sensors", "wheel_radius_error_rr", S(ws_scale_err[SIM_RR]), 1.0, -0.1, 0.1},
-	{"sensors", "brake_noise_bar", S(brake_noise_bar), 1.0, 0.0, 10.0},
-	{"sensors", "brake_gain_n_per_bar", S(brake_gain_n_per_bar), 1.0, 1.0, 10000.0},
+	SK("YawRateOffset", yaw_bias_degps, -5.0, 5.0, "deg/s", "yaw_rate_offset_degps"),
+	SK("YawRateNoise", yaw_noise_degps, 0.0, 5.0, "deg/s", "yaw_rate_noise_degps"),
+	SK("AyOffset", ay_bias_mps2, -2.0, 2.0, "m/s^2", "ay_offset_mps2"),
+	SK("AyNoise", ay_noise_mps2, 0.0, 2.0, "m/s^2", "ay_noise_mps2"),
+	SK("AxOffset", ax_bias_mps2, -2.0, 2.0, "m/s^2", "ax_offset_mps2"),
+	SK("AxNoise", ax_noise_mps2, 0.0, 2.0, "m/s^2", "ax_noise_mps2"),
+	SK("SteeringWheelAngleOffset", swa_offset_deg, -20.0, 20.0, "deg", "swa_offset_deg"),
+	SK("SteeringWheelAngleNoise", swa_noise_deg, 0.0, 10.0, "deg", "swa_noise_deg"),
+	SK("SteeringWheelSpeedNoise", swa_speed_noise_degps, 0.0, 100.0, "deg/s", "swa_speed_noise_degps"),
+	SK("WheelSpeedNoise", ws_noise_kmh, 0.0, 5.0, "km/h", "wheel_speed_noise_kmh"),
+	SK("WheelRadiusErrorFL", ws_scale_err[SIM_FL], -0.1, 0.1, "1", "wheel_radius_error_fl"),
+	SK("WheelRadiusErrorFR", ws_scale_err[SIM_FR], -0.1, 0.1, "1", "wheel_radius_error_fr"),
+	SK("WheelRadiusErrorRL", ws_scale_err[SIM_RL], -0.1, 0.1, "1", "wheel_radius_error_rl"),
+	SK("WheelRadiusErrorRR", ws_scale_err[SIM_RR], -0.1, 0.1, "1", "wheel_radius_error_rr"),
+	SK("BrakePressureNoise", brake_noise_bar, 0.0, 10.0, "bar", "brake_noise_bar"),
+	SK("BrakeGain", brake_gain_n_per_bar, 1.0, 10000.0, "N/bar", "brake_gain_n_per_bar"),
 };
 #define N_SENSOR_KEYS (sizeof(sensor_keys) / sizeof(sensor_keys[0]))
 
 #define ENTRIES_MAX 128
 #define SECTIONS_MAX 16
 _Static_assert(ENTRIES_MAX >= N_KEYS + N_SENSOR_KEYS + 16, "room for every key and a few repeats");
+
+static double *field_at(void *base, const struct key *k)
+{
+	return (double *)(void *)((char *)base + k->offset);
+}
+
+static const struct key *find_old(const char *section, const char *name)
+{
+	for (size_t i = 0; i < N_KEYS + N_SENSOR_KEYS; i++) {
+		const struct key *k = i < N_KEYS ? &keys[i] : &sensor_keys[i - N_KEYS];
+		if (strcmp(k->old_section, section) == 0 && (!name || strcmp(k->old_name, name) == 0))
+			return k;
+	}
+	return NULL;
+}
+
+static void err_line(struct ini_error *err, const struct ini *ini, uint16_t file, uint32_t line,
+		     const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+static void err_line(struct ini_error *err, const struct ini *ini, uint16_t file, uint32_t line,
+		     const char *fmt, ...)
+{
+	snprintf(err->file, sizeof(err->file), "%s", ini->files[file]);
+	err->line = line;
+	err->column = 0;
+	int n = snprintf(err->msg, sizeof(err->msg), "%s:%u: ", err->file, (unsigned)line);
+	if (n > 0 && (size_t)n < sizeof(err->msg)) {
+		va_list ap;
+		va_start(ap, fmt);
+		vsnprintf(err->msg + n, sizeof(err->msg) - (size_t)n, fmt, ap);
+		va_end(ap);
+	}
+}
+
+/* The dialect before gripd.conf's ("[vehicle] mass_kg = 1500"): refused at
+ * its first line, naming the key that replaces it. */
+static int refuse_old_dialect(struct ini *ini, struct ini_error *err)
+{
+	for (size_t i = 0; i < ini->n_entries; i++) {
+		const struct ini_entry *e = &ini->entries[i];
+		const struct key *k = find_old(e->section, e->key);
+		if (k)
+			return ini_entry_error(ini, e, err,
+					       "the old --params dialect: write %s= in [%s] (%s; docs/sim.md)",
+					       k->name, k->section, k->unit);
+		if ((k = find_old(e->section, NULL)))
+			return ini_entry_error(ini, e, err,
+					       "the old --params dialect: [%s] is now [%s] (docs/sim.md)",
+					       e->section, k->section);
+	}
+	for (const struct ini_section *s = ini_section_next(ini, NULL); s; s = ini_section_next(ini, s)) {
+		const struct key *k = find_old(s->name, NULL);
+		if (k) {
+			err_line(err, ini, s->file, s->line,
+				 "section [%s]: the old --params dialect: [%s] is now [%s] (docs/sim.md)", s->name,
+				 s->name, k->section);
+			return -EINVAL;
+		}
+	}
+	return 0;
+}
+
+static int read_drive(struct ini *ini, const struct key *k, double *ret, struct ini_error *err)
+{
+	const struct ini_entry *e = ini_get(ini, k->section, k->name);
+	if (!e) {
+		double unused;
+		return ini_get_double(ini, k->section, k->name, 0.0, 1.0, &unused, err); /* the missing-key message */
+	}
+	double share;
+	int awd = 0;
+	if (strcasecmp(e->value, "fwd") == 0 || strcasecmp(e->value, "front") == 0)
+		share = 1.0;
+	else if (strcasecmp(e->value, "rwd") == 0 || strcasecmp(e->value, "rear") == 0)
+		share = 0.0;
+	else if (strcasecmp(e->value, "awd") == 0 || strcasecmp(e->value, "all") == 0)
+		awd = 1;
+	else
+		return ini_entry_error(ini, e, err, "expected fwd, rwd or awd, got '%s'", e->value);
+	const struct ini_entry *a = ini_get(ini, k->section, "AWDFrontShare");
+	if (!awd) {
+		if (a)
+			return ini_entry_error(ini, a, err, "only with Drive=awd (Drive=%s at line %u)", e->value,
+					       (unsigned)e->line);
+	} else {
+		int rc = ini_get_double(ini, k->section, "AWDFrontShare", 0.0, 1.0, &share, err);
+		if (rc < 0)
+			return rc;
+	}
+	*ret = share;
+	return 0;
+}
+
+static int read_key(struct ini *ini, const struct key *k, double *ret, struct ini_error *err)
+{
+	double v;
+	int rc;
+	switch (k->kind) {
+	case K_PLAIN:
+		return ini_get_double(ini, k->section, k->name, k->min, k->max, ret, err);
+	case K_PER_G:
+		rc = ini_get_double(ini, k->section, k->name, k->min, k->max, &v, err);
+		if (rc == 0)
+			*ret = v / SIM_G;
+		return rc;
+	case K_TIMESPAN: {
+		const struct ini_entry *e = ini_get(ini, k->section, k->name);
+		int64_t us;
+		if (!e)
+			return ini_get_double(ini, k->section, k->name, k->min, k->max, &v, err);
+		if (config_parse_timespan(e->value, &us) < 0)
+			return ini_entry_error(ini, e, err, "expected a time span (80ms, 0.08s), got '%s'",
+					       e->value);
+		v = (double)us / 1e6;
+		if (!(v >= k->min && v <= k->max)) {
+			ini_entry_error(ini, e, err, "%s is outside the range %gms..%gms", e->value, k->min * 1e3,
+					k->max * 1e3);
+			return -ERANGE;
+		}
+		*ret = v;
+		return 0;
+	}
+	case K_DRIVE:
+		return read_drive(ini, k, ret, err);
+	}
+	return -EINVAL;
+}
 
 int sim_truthfile_load(const char *path, struct sim_vehicle_params *ret, struct ini_error *err)
 {
@@ -106,26 +253,22 @@ int sim_truthfile_load_all(const char *path, struct sim_vehicle_params *ret, str
 	int rc = ini_parse_file(&ini, path, err);
 	if (rc < 0)
 		return rc;
+	rc = refuse_old_dialect(&ini, err);
+	if (rc < 0)
+		return rc;
 	struct sim_vehicle_params p;
 	memset(&p, 0, sizeof(p));
 	for (size_t i = 0; i < N_KEYS; i++) {
-		double v;
-		rc = ini_get_double(&ini, keys[i].section, keys[i].name, keys[i].min, keys[i].max, &v, err);
+		rc = read_key(&ini, &keys[i], field_at(&p, &keys[i]), err);
 		if (rc < 0)
 			return rc;
-		double *field = (double *)(void *)((char *)&p + keys[i].offset);
-		*field = v * keys[i].to_si;
 	}
 	struct sim_sensor_params sp;
 	sim_sensor_default_params(&sp);
 	for (size_t i = 0; i < N_SENSOR_KEYS; i++) {
-		double *field = (double *)(void *)((char *)&sp + sensor_keys[i].offset);
-		double v = *field / sensor_keys[i].to_si;
-		rc = ini_get_double(&ini, sensor_keys[i].section, sensor_keys[i].name, sensor_keys[i].min,
-				    sensor_keys[i].max, &v, err);
+		rc = read_key(&ini, &sensor_keys[i], field_at(&sp, &sensor_keys[i]), err);
 		if (rc < 0 && rc != -ENOENT)
 			return rc;
-		*field = v * sensor_keys[i].to_si;
 	}
 	rc = ini_check_unused(&ini, err);
 	if (rc < 0)
@@ -133,6 +276,59 @@ int sim_truthfile_load_all(const char *path, struct sim_vehicle_params *ret, str
 	*ret = p;
 	*ret_sensors = sp;
 	return 0;
+}
+
+/* The shortest decimal (10 to 17 digits) of x that reads back as x. */
+static void shortest(char *buf, size_t size, double x)
+{
+	for (int prec = 10; prec <= 17; prec++) {
+		snprintf(buf, size, "%.*g", prec, x);
+		if (strtod(buf, NULL) == x)
+			return;
+	}
+}
+
+/* A rad/g value whose reading (value / g) is the field itself, where one
+ * exists; otherwise the nearest. */
+static void per_g(char *buf, size_t size, double field)
+{
+	double v = field * SIM_G;
+	double c = v;
+	for (int i = 0; i < 4; i++)
+		c = nextafter(c, -INFINITY);
+	for (int i = 0; i < 9; i++, c = nextafter(c, INFINITY))
+		if (c / SIM_G == field) {
+			v = c;
+			break;
+		}
+	shortest(buf, size, v);
+}
+
+static int write_key(FILE *out, const struct key *k, const void *base)
+{
+	const double x = *(const double *)(const void *)((const char *)base + k->offset);
+	char buf[40];
+	switch (k->kind) {
+	case K_PLAIN:
+		shortest(buf, sizeof(buf), x);
+		break;
+	case K_PER_G:
+		per_g(buf, sizeof(buf), x);
+		break;
+	case K_TIMESPAN:
+		snprintf(buf, sizeof(buf), "%.0fms", x * 1e3);
+		if (fabs(x * 1e3 - round(x * 1e3)) > 1e-9)
+			snprintf(buf, sizeof(buf), "%.0fus", x * 1e6);
+		break;
+	case K_DRIVE:
+		if (x == 1.0)
+			return fprintf(out, "%s=fwd\n", k->name) < 0 ? -EIO : 0;
+		if (x == 0.0)
+			return fprintf(out, "%s=rwd\n", k->name) < 0 ? -EIO : 0;
+		shortest(buf, sizeof(buf), x);
+		return fprintf(out, "%s=awd\nAWDFrontShare=%s\n", k->name, buf) < 0 ? -EIO : 0;
+	}
+	return fprintf(out, "%s=%s\n", k->name, buf) < 0 ? -EIO : 0;
 }
 
 static int write_keys(FILE *out, const struct key *k, size_t n, const void *base, int first)
@@ -144,9 +340,9 @@ static int write_keys(FILE *out, const struct key *k, size_t n, const void *base
 			if (fprintf(out, "%s[%s]\n", first && i == 0 ? "" : "\n", sec) < 0)
 				return -EIO;
 		}
-		const double *field = (const double *)(const void *)((const char *)base + k[i].offset);
-		if (fprintf(out, "%s = %.10g\n", k[i].name, *field / k[i].to_si) < 0)
-			return -EIO;
+		int rc = write_key(out, &k[i], base);
+		if (rc < 0)
+			return rc;
 	}
 	return 0;
 }
@@ -159,16 +355,5 @@ int sim_truthfile_write_all(FILE *out, const struct sim_vehicle_params *p, const
 
 int sim_truthfile_write(FILE *out, const struct sim_vehicle_params *p)
 {
-	const char *sec = "";
-	for (size_t i = 0; i < N_KEYS; i++) {
-		if (strcmp(sec, keys[i].section) != 0) {
-			sec = keys[i].section;
-			if (fprintf(out, "%s[%s]\n", i ? "\n" : "", sec) < 0)
-				return -EIO;
-		}
-		const double *field = (const double *)(const void *)((const char *)p + keys[i].offset);
-		if (fprintf(out, "%s = %.10g\n", keys[i].name, *field / keys[i].to_si) < 0)
-			return -EIO;
-	}
-	return 0;
+	return write_keys(out, keys, N_KEYS, p, 1);
 }

@@ -194,16 +194,68 @@ def draw_car(seed, index):
             "c_eff_front": c_f, "c_eff_rear": c_r, "draw": d}
 
 
+# The car's truth as gripsim --params reads it (gripd.conf's dialect,
+# docs/sim.md): the family's own names (section, key) -> the file's.  The
+# gradients are drawn in deg/g and written in rad/g as gripd.conf's
+# RollGradient= (per_g below).
+TRUTH_KEYS = {
+    ("vehicle", "mass_kg"): ("Vehicle", "Mass"),
+    ("vehicle", "yaw_inertia_kgm2"): ("Vehicle", "YawInertia"),
+    ("vehicle", "cg_to_front_m"): ("Vehicle", "L1"),
+    ("vehicle", "cg_to_rear_m"): ("Vehicle", "L2"),
+    ("vehicle", "track_front_m"): ("Vehicle", "TrackFront"),
+    ("vehicle", "track_rear_m"): ("Vehicle", "TrackRear"),
+    ("vehicle", "cg_height_m"): ("Vehicle", "CGHeight"),
+    ("vehicle", "steer_ratio"): ("Vehicle", "SteeringRatio"),
+    ("suspension", "roll_gradient_deg_per_g"): ("Vehicle", "RollGradient"),
+    ("suspension", "roll_freq_hz"): ("Vehicle", "RollFrequency"),
+    ("suspension", "roll_damping"): ("Vehicle", "RollDamping"),
+    ("suspension", "roll_front_share"): ("Vehicle", "RollFrontShare"),
+    ("suspension", "pitch_gradient_deg_per_g"): ("Vehicle", "PitchGradient"),
+    ("driveline", "brake_front_share"): ("Vehicle", "BrakeFrontShare"),
+    ("sensors", "yaw_rate_offset_degps"): ("Sensors", "YawRateOffset"),
+    ("sensors", "swa_offset_deg"): ("Sensors", "SteeringWheelAngleOffset"),
+    ("sensors", "ay_offset_mps2"): ("Sensors", "AyOffset"),
+}
+for _sec, _file_sec in (("tyre_front", "TyreFront"), ("tyre_rear", "TyreRear")):
+    for _k, _fk in (("c_alpha0_n_per_rad", "CorneringStiffness"), ("fz0_n", "NominalLoad"),
+                    ("q_cz", "StiffnessLoadCoefficient"), ("q_mu", "GripLoadCoefficient"),
+                    ("c_shape", "ShapeFactor"), ("e_curv", "CurvatureFactor"),
+                    ("relax_len_m", "RelaxationLength")):
+        TRUTH_KEYS[(_sec, _k)] = (_file_sec, _fk)
+PER_G = {("suspension", "roll_gradient_deg_per_g"), ("suspension", "pitch_gradient_deg_per_g")}
+
+
+def per_g(deg):
+    """deg/g -> the rad/g text whose reading by gripsim (value / g) is the
+    double deg * (pi / 180 / g), the deg/g file's own reading, where such a
+    double exists (it does not for every one: then the nearest, 1 ulp off)."""
+    f = float("%.10g" % deg) * (math.pi / 180.0 / G)
+    v = c = f * G
+    for _ in range(4):
+        c = math.nextafter(c, -math.inf)
+    for _ in range(9):
+        if c / G == f:
+            v = c
+            break
+        c = math.nextafter(c, math.inf)
+    return repr(v)
+
+
 def parse_ini(text):
+    """A --params text (gripd.conf's dialect) by the family's own names;
+    values that are not numbers (Drive=fwd, LoadLag=80ms) are left out."""
+    back = {v: k for k, v in TRUTH_KEYS.items()}
     out, sec = {}, None
     for line in text.splitlines():
         s = line.strip()
         if s.startswith("[") and s.endswith("]"):
             sec = s[1:-1]
-            out[sec] = {}
         elif "=" in s and not s.startswith("#") and sec:
             k, _, v = s.partition("=")
-            out[sec][k.strip()] = float(v)
+            name = back.get((sec, k.strip()))
+            if name and name not in PER_G:
+                out.setdefault(name[0], {})[name[1]] = float(v)
     return out
 
 
@@ -236,19 +288,24 @@ def write_truth(defaults_text, car, path):
     """gripsim --print-params with the car's values put in."""
     sec = None
     out = []
-    put = car["truth"]
+    put = {}
+    for s_, keys in car["truth"].items():
+        for k, x in keys.items():
+            if (s_, k) not in TRUTH_KEYS:
+                sys.exit("family: no --params key for %s %s" % (s_, k))
+            put[TRUTH_KEYS[(s_, k)]] = per_g(x) if (s_, k) in PER_G else "%.10g" % x
     seen = set()
     for line in defaults_text.splitlines():
         s = line.strip()
         if s.startswith("[") and s.endswith("]"):
             sec = s[1:-1]
-        elif "=" in s and sec in put:
+        elif "=" in s and not s.startswith("#"):
             k = s.split("=")[0].strip()
-            if k in put[sec]:
-                line = "%s = %.10g" % (k, put[sec][k])
+            if (sec, k) in put:
+                line = "%s=%s" % (k, put[(sec, k)])
                 seen.add((sec, k))
         out.append(line)
-    missing = [(s, k) for s in put for k in put[s] if (s, k) not in seen]
+    missing = [key for key in put if key not in seen]
     if missing:
         sys.exit("family: gripsim --print-params has no %s" % missing)
     with open(path, "w") as f:
@@ -832,7 +889,7 @@ def mode_report(opts):
           "which the user's error and the learned value are measured, is the truth tyre's slope at "
           "zero slip at the static load, load sensitivity included: C0 r (1 − q_cz (r − 1)), "
           "r = Fz,static / Fz0 (per tyre, as gripd's CorneringStiffnessFront/Rear).", "",
-          "Sensor zero offsets (gripsim `[sensors]`), uniform: yaw rate ±0.5 °/s, steering wheel "
+          "Sensor zero offsets (gripsim `[Sensors]`), uniform: yaw rate ±0.5 °/s, steering wheel "
           "±2°, ay ±0.2 m/s² (issue 11's realistic ESP faults).", "",
           "The user's configuration, uniform errors: " + ", ".join(
               "%s ±%.0f %%" % (k, 100 * a) for k, a, _ in USER_ERRORS) +

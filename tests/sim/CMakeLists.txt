@@ -44,10 +44,14 @@ if(TARGET gripsim)
   set_tests_properties(sim_cli_bad_glitch PROPERTIES PASS_REGULAR_EXPRESSION "expected glitch:SIGNAL:T0\\[:VALUE\\]")
   add_test(NAME sim_cli_print_sensors COMMAND gripsim --print-params)
   set_tests_properties(sim_cli_print_sensors PROPERTIES PASS_REGULAR_EXPRESSION
-    "\\[sensors\\]\nyaw_rate_offset_degps = 0.25\n")
+    "\\[Sensors\\]\nYawRateOffset=0.25\n")
+  # the dialect before gripd.conf's is refused with its line and the new key
+  add_test(NAME sim_cli_old_params COMMAND gripsim --params ${CMAKE_CURRENT_SOURCE_DIR}/params-old-dialect.ini --print-params)
+  set_tests_properties(sim_cli_old_params PROPERTIES PASS_REGULAR_EXPRESSION
+    "params-old-dialect.ini:3: key 'mass_kg' in \\[vehicle\\]: the old --params dialect: write Mass= in \\[Vehicle\\] \\(kg")
   foreach(t sim_cli_same_bytes sim_cli_list sim_cli_unknown_scenario sim_cli_unknown_scenario_msg
             sim_cli_bad_fault sim_cli_replay_error sim_cli_bad_warmup sim_cli_bad_mu sim_cli_bad_glitch
-            sim_cli_print_sensors)
+            sim_cli_print_sensors sim_cli_old_params)
     set_tests_properties(${t} PROPERTIES LABELS sim TIMEOUT 120)
   endforeach()
 endif()

@@ -238,11 +238,11 @@ static void test_sensor_offsets_from_file(void **state)
 		fail_msg("%s", ierr.msg);
 	assert_true(fabs(sp2.yaw_bias_degps + 0.41) < 1e-12 && fabs(sp2.swa_offset_deg - 1.7) < 1e-12 &&
 		    fabs(sp2.ay_bias_mps2 + 0.18) < 1e-12);
-	/* a file without [sensors] keeps the defaults */
+	/* a file without [Sensors] keeps the defaults */
 	f = fopen(path, "w");
 	assert_non_null(f);
 	assert_int_equal(sim_truthfile_write(f, &vp), 0);
-	fputs("\n[sensors]\nswa_offset_deg = -2\n", f);
+	fputs("\n[Sensors]\nSteeringWheelAngleOffset=-2\n", f);
 	fclose(f);
 	if (sim_truthfile_load_all(path, &vp2, &sp2, &ierr) < 0)
 		fail_msg("%s", ierr.msg);
@@ -252,10 +252,10 @@ static void test_sensor_offsets_from_file(void **state)
 	f = fopen(path, "w");
 	assert_non_null(f);
 	assert_int_equal(sim_truthfile_write(f, &vp), 0);
-	fputs("\n[sensors]\nyaw_rate_offset_degps = 9\n", f);
+	fputs("\n[Sensors]\nYawRateOffset=9\n", f);
 	fclose(f);
 	assert_true(sim_truthfile_load_all(path, &vp2, &sp2, &ierr) < 0);
-	assert_non_null(strstr(ierr.msg, "yaw_rate_offset_degps"));
+	assert_non_null(strstr(ierr.msg, "key 'YawRateOffset' in [Sensors]"));
 	remove(path);
 
 	/* and the offset reaches the frames */

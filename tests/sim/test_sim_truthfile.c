@@ -1,5 +1,5 @@
-/* sim/truth.ini holds exactly the compiled truth parameters, and a bad file
- * is refused with its file, line and key. */
+/* sim/truth.ini holds exactly the compiled truth parameters, a bad file is
+ * refused with its file, line and key, and the old dialect with the new key. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -34,8 +34,8 @@ static void test_file_matches_defaults(void **state)
 	as_doubles(&def, a);
 	as_doubles(&file, b);
 	for (size_t i = 0; i < N_DOUBLES; i++)
-		if (fabs(a[i] - b[i]) > 1e-12 * fmax(1.0, fabs(a[i])))
-			fail_msg("parameter %zu: compiled %.12g, truth.ini %.12g", i, a[i], b[i]);
+		if (a[i] != b[i]) /* exactly: the family's truth is read from such files */
+			fail_msg("parameter %zu: compiled %.17g, truth.ini %.17g", i, a[i], b[i]);
 	/* and what --print-params writes reads back the same */
 	char buf[8192];
 	FILE *m = fmemopen(buf, sizeof(buf), "w");
@@ -52,7 +52,8 @@ static void test_file_matches_defaults(void **state)
 		fail_msg("%s", err.msg);
 	as_doubles(&file, b);
 	for (size_t i = 0; i < N_DOUBLES; i++)
-		assert_true(fabs(a[i] - b[i]) <= 1e-9 * fmax(1.0, fabs(a[i])));
+		if (a[i] != b[i])
+			fail_msg("parameter %zu: written %.17g, read back %.17g", i, a[i], b[i]);
 	remove(path);
 }
 
@@ -87,14 +88,64 @@ static void test_bad_files(void **state)
 	fclose(m);
 
 	char text[9000];
-	snprintf(text, sizeof(text), "%s\n[vehicle]\nmass_kgg = 1500\n", buf);
-	expect_error(text, "unknown key 'mass_kgg' in [vehicle]");
-	expect_error("[vehicle]\nmass_kg = 1500\n", "missing key 'yaw_inertia_kgm2'"); /* a key missing */
+	snprintf(text, sizeof(text), "%s\n[Vehicle]\nMasss=1500\n", buf);
+	expect_error(text, "unknown key 'Masss' in [Vehicle]");
+	expect_error("[Vehicle]\nMass=1500\n", "missing key 'YawInertia'"); /* a key missing */
 	snprintf(text, sizeof(text), "%s", buf);
-	char *p = strstr(text, "mass_kg = 1500");
+	char *p = strstr(text, "Mass=1500");
 	assert_non_null(p);
-	memcpy(p, "mass_kg = -150", 14);
-	expect_error(text, ":2: key 'mass_kg' in [vehicle]");
+	memcpy(p, "Mass=-150", 9);
+	expect_error(text, ":2: key 'Mass' in [Vehicle]");
+	/* Drive= takes gripd.conf's words; AWDFrontShare= only with awd */
+	snprintf(text, sizeof(text), "%s", buf);
+	p = strstr(text, "Drive=fwd");
+	assert_non_null(p);
+	memcpy(p, "Drive=4x4", 9);
+	expect_error(text, "key 'Drive' in [Vehicle]: expected fwd, rwd or awd, got '4x4'");
+	snprintf(text, sizeof(text), "%s\n[Vehicle]\nAWDFrontShare=0.4\n", buf);
+	expect_error(text, "key 'AWDFrontShare' in [Vehicle]: only with Drive=awd");
+	snprintf(text, sizeof(text), "%s", buf);
+	p = strstr(text, "LoadLag=80ms");
+	assert_non_null(p);
+	memcpy(p, "LoadLag=80kg", 12);
+	expect_error(text, "key 'LoadLag' in [Vehicle]: expected a time span");
+}
+
+static void test_awd_and_time_span(void **state)
+{
+	(void)state;
+	struct sim_vehicle_params def, file;
+	struct ini_error err;
+	sim_vehicle_default_params(&def);
+	def.drive_front_share = 0.4;
+	def.load_lag_s = 0.125;
+	const char *path = "test_sim_truthfile_awd.ini";
+	FILE *f = fopen(path, "w");
+	assert_non_null(f);
+	assert_int_equal(sim_truthfile_write(f, &def), 0);
+	fclose(f);
+	if (sim_truthfile_load(path, &file, &err) < 0)
+		fail_msg("%s", err.msg);
+	assert_memory_equal(&def, &file, sizeof(def));
+	remove(path);
+}
+
+/* Every key of the dialect before gripd.conf's is refused at its line with
+ * the key that replaces it (one parser: nothing of the old one is read). */
+static void test_old_dialect_refused(void **state)
+{
+	(void)state;
+	expect_error("# old\n[vehicle]\nmass_kg = 1500\n",
+		     ":3: key 'mass_kg' in [vehicle]: the old --params dialect: write Mass= in [Vehicle] (kg");
+	expect_error("[suspension]\nroll_gradient_deg_per_g = 3.5\n",
+		     ":2: key 'roll_gradient_deg_per_g' in [suspension]: the old --params dialect: write "
+		     "RollGradient= in [Vehicle] (rad/g");
+	expect_error("[tyre_rear]\nq_cz = 0.25\n", "write StiffnessLoadCoefficient= in [TyreRear]");
+	expect_error("[sensors]\nyaw_rate_offset_degps = 0.3\n", "write YawRateOffset= in [Sensors] (deg/s");
+	expect_error("[driveline]\ndrive_front_share = 1\n", "write Drive= in [Vehicle] (fwd, rwd, or awd");
+	/* an old section with a key it never had, and one with no key at all */
+	expect_error("[vehicle]\nfoo = 1\n", ":2: key 'foo' in [vehicle]: the old --params dialect: [vehicle] is now [Vehicle]");
+	expect_error("\n[tyre_front]\n", ":2: section [tyre_front]: the old --params dialect: [tyre_front] is now [TyreFront]");
 }
 
 int main(void)
@@ -102,6 +153,8 @@ int main(void)
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_file_matches_defaults),
 		cmocka_unit_test(test_bad_files),
+		cmocka_unit_test(test_awd_and_time_span),
+		cmocka_unit_test(test_old_dialect_refused),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
