@@ -6,8 +6,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gripd/consist.h"
 #include "gripd/ini.h"
 #include "gripd/observer.h"
+#include "gripd/plaus.h"
 
 /*
  * The file is read once at start-up (config_load) into a struct gripd_config
@@ -96,6 +98,8 @@ struct config_message {
 	uint32_t recovery_frames;     /* RecoveryFrames=; 0 = [Supervision] default */
 };
 
+#define CONFIG_UNIT_MAX 16 /* Unit= value's bytes with the NUL (the longest name is "m/s^2") */
+
 /* One estimator input: [SteeringWheelAngle], [WheelSpeedFL], ... */
 struct config_channel {
 	bool mapped;                     /* the section exists */
@@ -107,7 +111,12 @@ struct config_channel {
 	uint8_t sign_negative;           /* SignNegative=: its raw value meaning negative, default 1 */
 	char qualifier[CONFIG_NAME_MAX]; /* Qualifier=: a quality bit/field of the same message */
 	uint64_t qualifier_bad;          /* QualifierBad=: raw value marking the value unusable, default 1 */
-	double scale, offset;            /* input = (physical * scale + offset), then * -1 if invert */
+	double scale, offset;            /* input = (physical * scale + offset), then * -1 if invert;
+					  * from Unit= or Scale=/Offset= here, from the DBC's unit at
+					  * service_init when neither is given (units_check_inputs) */
+	char unit[CONFIG_UNIT_MAX];      /* Unit= as written, "" if absent */
+	bool scale_set;                  /* Scale= or Offset= given */
+	struct config_where unit_where;  /* where Unit= (or Scale=/Offset=) is */
 	bool invert;                     /* Invert=: the DBC's sign convention differs from ISO 8855 */
 	int n_na;                        /* NotAvailable=: raw values of Signal= that mean "no value" */
 	int64_t na_raw[CONFIG_NA_MAX];
@@ -150,6 +159,13 @@ enum config_estimate {
 	CONFIG_EST_FILTER_RESET,   /* FilterReset=: status bit */
 	CONFIG_EST_MU_GATED,       /* MuGated=: status bit */
 	CONFIG_EST_LEARNING,       /* Learning=: status bit */
+	/* plausibility and consistency (docs/daemon.md) */
+	CONFIG_EST_IMPL_YAW_WHEELS, /* ImplausibleYawWheels=: status bit */
+	CONFIG_EST_IMPL_YAW_AY,    /* ImplausibleYawAy=: status bit */
+	CONFIG_EST_IMPL_WHEELS,    /* ImplausibleWheels=: status bit */
+	CONFIG_EST_IMPL_STEER,     /* ImplausibleSteer=: status bit */
+	CONFIG_EST_OUT_OF_BOUNDS,  /* OutOfBounds=: status bit */
+	CONFIG_EST_INCONSISTENT,   /* ModelInconsistent=: status bit */
 	CONFIG_EST_X_MAX,
 	CONFIG_EST_INVALID = -1
 };
@@ -172,6 +188,10 @@ struct gripd_config {
 	char dbc_input[CONFIG_PATH_MAX];         /* [DBC] Input=, resolved against the file's folder */
 	char dbc_output[CONFIG_PATH_MAX];        /* [DBC] Output= */
 	struct config_where dbc_input_where, dbc_output_where;
+	/* [DBC] UnsafeSkipUnitCheck=yes: input units are not checked against the
+	 * DBC's (a test of what wrong units do; never for a car) */
+	bool unit_check_skipped;
+	struct config_where unit_check_where;
 
 	char trigger[CONFIG_NAME_MAX];           /* [Estimator] Trigger=: message that steps the filter */
 	struct config_where trigger_where;
@@ -190,6 +210,8 @@ struct gripd_config {
 
 	struct vehicle_params vehicle;           /* [Vehicle], defaults vehicle_params_default */
 	struct observer_tuning tuning;           /* [Tuning], defaults observer_tuning_default */
+	struct plaus_config plaus;               /* [Plausibility], defaults plaus_config_defaults */
+	struct consist_config consist;           /* [Consistency], defaults consist_config_defaults */
 	/* [State]: the file of what was learned of the car (the daemon's) */
 	char state_file[CONFIG_PATH_MAX];        /* File=: an absolute path; "" none given */
 	bool state_file_set;                     /* File= given (empty: no state file at all) */

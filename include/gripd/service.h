@@ -8,8 +8,10 @@
 
 #include "gripd/candump.h"
 #include "gripd/config.h"
+#include "gripd/consist.h"
 #include "gripd/inputs.h"
 #include "gripd/observer.h"
+#include "gripd/plaus.h"
 #include "gripd/supervise.h"
 
 struct dbc;
@@ -31,8 +33,9 @@ struct dbc_signal;
  *                  brake pressure) older than its message timeout, the
  *                  filter running (not lost, settled SettleTime= since its
  *                  last reset, above its minimum speed, the step not
- *                  refused, every value finite). Never set on a held or
- *                  stale estimate.
+ *                  refused, every value finite), no plausibility check
+ *                  tripped and the filter consistent. Never set on a held
+ *                  or stale estimate.
  *   MU_OBSERVABLE  the observer says the tyre forces carried information on mu.
  *   INPUT_DEGRADED some input (required or optional) is not fresh, or a
  *                  message was rejected or timed out within its recovery
@@ -41,7 +44,12 @@ struct dbc_signal;
  *   MU_GATED       this step's innovation lay outside the observer's chi-square
  *                  gate and was not applied to mu (nor to the stiffness).
  *   LEARNING       the observer learned the cornering stiffness in this step.
- * Held frames (lost inputs, heartbeats) carry neither of the last two.
+ *   IMPL_*, OUT_OF_BOUNDS  a plausibility check across the inputs, or of the
+ *                  estimate's bounds, has tripped (struct plaus); VALID clear.
+ *   INCONSISTENT   the windowed NIS lies above its chi-square band (struct
+ *                  consist); VALID clear.
+ * Held frames (lost inputs, heartbeats) carry neither of the last two, nor
+ * the plausibility and consistency bits (nothing was judged).
  * When a required input times out the filter stops stepping (its inputs
  * would be stale) and frames go out with VALID clear. When every required
  * input is fresh again (RecoveryFrames good frames each) the filter is reset,
@@ -63,6 +71,15 @@ enum service_status {
 	SERVICE_STATUS_FILTER_RESET = 1u << 3,
 	SERVICE_STATUS_MU_GATED = 1u << 4,   /* an outlying innovation left mu alone */
 	SERVICE_STATUS_LEARNING = 1u << 5,   /* the cornering stiffness was learned this step */
+	/* a plausibility check failed (docs/daemon.md, "Plausibility"); VALID is clear */
+	SERVICE_STATUS_IMPL_YAW_WHEELS = 1u << 6, /* yaw rate against the rear wheels' speeds */
+	SERVICE_STATUS_IMPL_YAW_AY = 1u << 7,     /* yaw rate against ay / v */
+	SERVICE_STATUS_IMPL_WHEELS = 1u << 8,     /* a wheel speed against the others */
+	SERVICE_STATUS_IMPL_STEER = 1u << 9,      /* steering's sign against the yaw rate's */
+	SERVICE_STATUS_OUT_OF_BOUNDS = 1u << 10,  /* beta or Vg outside physical bounds */
+	/* the windowed NIS above its chi-square band too long ("Consistency
+	 * monitor"); VALID is clear */
+	SERVICE_STATUS_INCONSISTENT = 1u << 11,
 };
 
 /* Cumulative counters of the service itself (the per-message and
@@ -77,6 +94,7 @@ struct service_counters {
 	uint32_t steps_skipped;     /* trigger arrived while a required input was lost */
 	uint32_t filter_resets;     /* resets by the service (start, recovery, gap) */
 	uint32_t time_backwards;    /* trigger time not after the previous step */
+	uint32_t clock_backwards;   /* time went back beyond clock_slack_us: supervision restarted */
 	uint32_t frames_out;        /* estimate frames produced */
 	uint32_t frames_out_valid;  /* ... with VALID set */
 	uint32_t heartbeats;        /* invalid frames sent by the timer (trigger lost) */
@@ -94,9 +112,9 @@ struct service_out {
 	struct observer_learned learned;          /* the learned sensor zeros they carry */
 	/* per frame: bit e set when estimate e of frames[i] (outputs[i]) was
 	 * clamped to its field for the first time since service_init */
-	uint32_t first_saturated[SERVICE_OUT_MAX];
+	uint64_t first_saturated[SERVICE_OUT_MAX];
 };
-_Static_assert(CONFIG_EST_X_MAX <= 32, "first_saturated holds a bit per estimate");
+_Static_assert(CONFIG_EST_X_MAX <= 64, "first_saturated holds a bit per estimate");
 
 /* One supervised input message. */
 struct service_msg {
@@ -140,6 +158,8 @@ struct service {
 	uint32_t watch_ids[SERVICE_MSG_MAX];
 
 	struct observer obs;
+	struct plaus plaus;                       /* cross-signal plausibility */
+	struct consist consist;                   /* the filter's consistency (NIS) */
 	int64_t settle_us, max_step_us, heartbeat_us;
 	bool started;                             /* a step ran since the last reset */
 	bool ever_stepped;                        /* a step ran since init */
@@ -148,6 +168,8 @@ struct service {
 	int64_t last_step_us;
 	int64_t reset_us;                         /* when the filter was last reset */
 	int64_t next_heartbeat_us;                /* INT64_MAX: trigger alive */
+	int64_t now_us;                           /* latest time of any call (INT64_MIN: none yet) */
+	int64_t clock_slack_us;                   /* how far time may go back unnoticed: the shortest timeout */
 	struct observer_output last;              /* last estimate */
 	struct service_counters n;
 };
@@ -175,7 +197,16 @@ int service_on_frame(struct service *s, const struct candump_frame *f, int64_t t
  * frames while the trigger is lost) and returns ret->n. */
 int service_on_timer(struct service *s, int64_t t_us, struct service_out *ret);
 
-/* When service_on_timer must run next (INT64_MAX: nothing pending). */
+/* When service_on_timer must run next (INT64_MAX: nothing pending); never
+ * before the latest time the service was given, so that a caller running
+ * the timer at each deadline always makes progress.
+ *
+ * Time going back: a supervised message's frame dated more than
+ * clock_slack_us (the shortest message timeout) before the latest call is a
+ * new clock (a log that jumps back, a receive stamp from before a suspend):
+ * nothing received so far can be dated on it, so every message must recover
+ * anew and the filter restarts, as after a bus-off; counted in
+ * clock_backwards. Less than that is arrival jitter and changes nothing. */
 int64_t service_next_deadline(const struct service *s);
 
 const struct service_counters *service_counters(const struct service *s);

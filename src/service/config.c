@@ -83,6 +83,12 @@ static const struct estimate_info estimate_info[CONFIG_EST_X_MAX] = {
 	[CONFIG_EST_FILTER_RESET] = { "FilterReset", CONFIG_Q_NONE },
 	[CONFIG_EST_MU_GATED] = { "MuGated", CONFIG_Q_NONE },
 	[CONFIG_EST_LEARNING] = { "Learning", CONFIG_Q_NONE },
+	[CONFIG_EST_IMPL_YAW_WHEELS] = { "ImplausibleYawWheels", CONFIG_Q_NONE },
+	[CONFIG_EST_IMPL_YAW_AY] = { "ImplausibleYawAy", CONFIG_Q_NONE },
+	[CONFIG_EST_IMPL_WHEELS] = { "ImplausibleWheels", CONFIG_Q_NONE },
+	[CONFIG_EST_IMPL_STEER] = { "ImplausibleSteer", CONFIG_Q_NONE },
+	[CONFIG_EST_OUT_OF_BOUNDS] = { "OutOfBounds", CONFIG_Q_NONE },
+	[CONFIG_EST_INCONSISTENT] = { "ModelInconsistent", CONFIG_Q_NONE },
 };
 
 static const char *const e2e_names[CONFIG_E2E_X_MAX] = {
@@ -241,6 +247,8 @@ void config_defaults(struct gripd_config *ret)
 		channel_defaults(&ret->channels[i], (enum config_input)i);
 	vehicle_params_defaults(&ret->vehicle);
 	observer_tuning_defaults(&ret->tuning);
+	plaus_config_defaults(&ret->plaus);
+	consist_config_defaults(&ret->consist);
 	ret->state_save_interval_us = CONFIG_STATE_SAVE_INTERVAL_US;
 }
 
@@ -507,6 +515,7 @@ static int read_interface(struct reader *r)
 static int read_dbc(struct reader *r)
 {
 	struct gripd_config *c = r->c;
+	const struct ini_entry *e;
 	int k;
 
 	k = get_path(r, "DBC", "Input", c->dbc_input, sizeof(c->dbc_input), &c->dbc_input_where);
@@ -517,7 +526,13 @@ static int read_dbc(struct reader *r)
 	k = get_path(r, "DBC", "Output", c->dbc_output, sizeof(c->dbc_output), &c->dbc_output_where);
 	if (k == -ENOENT)
 		return missing_key(r, "DBC", "Output");
-	return k;
+	if (k < 0)
+		return k;
+	e = ini_get(r->ini, "DBC", "UnsafeSkipUnitCheck");
+	if (!e)
+		return 0;
+	where_set(&c->unit_check_where, e);
+	return opt_bool(r, "DBC", "UnsafeSkipUnitCheck", &c->unit_check_skipped);
 }
 
 static int read_supervision(struct reader *r)
@@ -775,9 +790,14 @@ static int read_channel(struct reader *r, enum config_input in)
 				       "give Unit= or Scale=/Offset=, not both");
 	if (eu) {
 		k = config_unit(input_info[in].q, eu->value, &ch->scale, &ch->offset);
-		if (k < 0)
+		if (k < 0 || strlen(eu->value) >= sizeof(ch->unit))
 			return ini_entry_error(r->ini, eu, r->err, "unknown unit '%s' for [%s] (one of %s)",
 					       eu->value, sec, quantity_units(input_info[in].q));
+		memcpy(ch->unit, eu->value, strlen(eu->value) + 1);
+		where_set(&ch->unit_where, eu);
+	} else if (es || eo) {
+		ch->scale_set = true;
+		where_set(&ch->unit_where, es ? es : eo);
 	}
 	k = opt_double(r, sec, "Scale", -1e12, 1e12, &ch->scale);
 	if (k < 0)
@@ -1108,6 +1128,77 @@ static int read_tuning(struct reader *r)
 	return 0;
 }
 
+/* --- [Plausibility] and [Consistency] ---------------------------------------------- */
+
+#define PF(k, f, lo, hi) { k, offsetof(struct plaus_config, f), F_REAL, lo, hi }
+static const struct field plaus_fields[] = {
+	PF("MinSpeed", min_speed_mps, 0.1, 50.0),
+	PF("AccelMax", ax_max_mps2, 0.1, 40.0),
+	PF("YawRateTolerance", yaw_tol_rps, 0.0, 10.0),
+	PF("YawRateRelTolerance", yaw_rel_tol, 0.0, 10.0),
+	PF("WheelRadiusTolerance", radius_tol, 0.0, 1.0),
+	PF("AccelYTolerance", ay_tol_mps2, 0.0, 40.0),
+	PF("AccelYRelTolerance", ay_rel_tol, 0.0, 10.0),
+	PF("WheelSpeedTolerance", wheel_tol_mps, 0.0, 100.0),
+	PF("WheelSpeedRelTolerance", wheel_rel_tol, 0.0, 10.0),
+	PF("SteerSignMinAngle", steer_min_rad, 0.0, 20.0),
+	PF("SteerSignMinYawRate", yaw_min_rps, 0.0, 10.0),
+	PF("BetaMax", beta_max_rad, 0.001, 1.6),
+	PF("VgMax", vg_max_mps, 1.0, 200.0),
+};
+
+/* A double key into a struct of doubles (read_field writes gd_real). */
+static int read_double_field(struct reader *r, const char *sec, const struct field *f, void *base)
+{
+	double d;
+	int k = ini_get_double(r->ini, sec, f->key, f->min, f->max, &d, r->err);
+
+	if (k == 0)
+		*(double *)(void *)((char *)base + f->offset) = d;
+	return k == -ENOENT ? 0 : k;
+}
+
+static int read_plausibility(struct reader *r)
+{
+	const char *sec = "Plausibility";
+	struct plaus_config *p = &r->c->plaus;
+	size_t i;
+	int k;
+
+	k = opt_bool(r, sec, "Enable", &p->enabled);
+	for (i = 0; k == 0 && i < ARRAY_SIZE(plaus_fields); i++)
+		k = read_double_field(r, sec, &plaus_fields[i], p);
+	if (k == 0)
+		k = get_timespan(r, sec, "TripTime", 0, &p->trip_us);
+	if (k == 0 || k == -ENOENT)
+		k = get_timespan(r, sec, "ClearTime", 0, &p->clear_us);
+	return k == -ENOENT ? 0 : k;
+}
+
+static int read_consistency(struct reader *r)
+{
+	const char *sec = "Consistency";
+	struct consist_config *m = &r->c->consist;
+	unsigned long v;
+	bool set;
+	int k;
+
+	k = opt_bool(r, sec, "Enable", &m->enabled);
+	if (k == 0)
+		k = opt_uint(r, sec, "Window", 1, CONSIST_WINDOW_MAX, &v, &set);
+	if (k == 0 && set)
+		m->window = (int)v;
+	if (k == 0)
+		k = opt_double(r, sec, "Probability", 0.5, 0.999999, &m->probability);
+	if (k == 0)
+		k = opt_double(r, sec, "Allowance", 1.0, 1e6, &m->allowance);
+	if (k == 0)
+		k = get_timespan(r, sec, "TripTime", 0, &m->trip_us);
+	if (k == 0 || k == -ENOENT)
+		k = get_timespan(r, sec, "ClearTime", 0, &m->clear_us);
+	return k == -ENOENT ? 0 : k;
+}
+
 /* --- [State] and the car's fingerprint ------------------------------------------- */
 
 /* [State] File= and SaveInterval=. An empty File= means no state file, not
@@ -1200,7 +1291,8 @@ static bool starts_with(const char *s, const char *prefix)
 static int read_all(struct reader *r)
 {
 	static const char *const fixed[] = { "Interface", "DBC", "Estimator", "Supervision",
-					     "Vehicle", "Tuning", "State" };
+					     "Vehicle", "Tuning", "State", "Plausibility",
+					     "Consistency" };
 	struct gripd_config *c = r->c;
 	const struct ini_section *s;
 	int k, i;
@@ -1295,6 +1387,12 @@ static int read_all(struct reader *r)
 	if (k < 0)
 		return k;
 	k = read_state(r);
+	if (k < 0)
+		return k;
+	k = read_plausibility(r);
+	if (k < 0)
+		return k;
+	k = read_consistency(r);
 	if (k < 0)
 		return k;
 	return ini_check_unused(r->ini, r->err);

@@ -9,6 +9,7 @@
 
 #include "gripd/codec.h"
 #include "gripd/dbc.h"
+#include "gripd/dbcuse.h"
 #include "gripd/e2e.h"
 
 /* The inputs without which no estimate is trusted (all but brake pressure). */
@@ -299,6 +300,26 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 	return 0;
 }
 
+/* Plausibility and consistency (plaus.c, consist.c): their configuration
+ * was range-checked key by key; what is left is the combination. */
+static int monitors_init(struct service *s, const struct gripd_config *c, struct ini_error *err)
+{
+	const char *field = NULL;
+	struct config_where w = { 0 };
+
+	if (plaus_config_validate(&c->plaus, &field) < 0 ||
+	    plaus_init(&s->plaus, &c->plaus, (double)c->vehicle.track_m) < 0) {
+		snprintf(w.section, sizeof(w.section), "Plausibility");
+		return config_error_at(c, &w, err, "bad value of %s", field ? field : "Track");
+	}
+	if (consist_init(&s->consist, &c->consist) < 0) {
+		consist_config_validate(&c->consist, &field);
+		snprintf(w.section, sizeof(w.section), "Consistency");
+		return config_error_at(c, &w, err, "bad value of %s", field ? field : "?");
+	}
+	return 0;
+}
+
 int service_init(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
 		 const struct dbc *out_dbc, struct ini_error *err)
 {
@@ -321,6 +342,9 @@ int service_init(struct service *s, const struct gripd_config *c, const struct d
 	k = init_outputs(s, c, out_dbc, err);
 	if (k < 0)
 		return k;
+	k = dbcuse_check(s, c, in_dbc, out_dbc, err); /* flaws, units, frame layout */
+	if (k < 0)
+		return k;
 	if (observer_init(&s->obs, &c->vehicle, &c->tuning, &field) < 0) {
 		struct config_where w = { 0 };
 
@@ -328,6 +352,9 @@ int service_init(struct service *s, const struct gripd_config *c, const struct d
 		return config_error_at(c, &w, err, "the observer refuses field %s", field ? field : "?");
 	}
 	k = check_ranges(s, c, err);
+	if (k < 0)
+		return k;
+	k = monitors_init(s, c, err);
 	if (k < 0)
 		return k;
 	snprintf(s->if_output, sizeof(s->if_output), "%s", c->if_output);
@@ -346,6 +373,11 @@ int service_init(struct service *s, const struct gripd_config *c, const struct d
 	s->lost = true;
 	s->reset_pending = true;
 	s->next_heartbeat_us = INT64_MAX;
+	s->now_us = INT64_MIN;
+	s->clock_slack_us = INT64_MAX;
+	for (k = 0; k < s->n_msgs; k++)
+		if (s->msgs[k].sup.timeout_us < s->clock_slack_us)
+			s->clock_slack_us = s->msgs[k].sup.timeout_us;
 	s->last = s->obs.last;
 	return 0;
 }
@@ -451,6 +483,12 @@ static double estimate_si(const struct observer_output *est, const struct observ
 	case CONFIG_EST_FILTER_RESET: return (status & SERVICE_STATUS_FILTER_RESET) ? 1.0 : 0.0;
 	case CONFIG_EST_MU_GATED: return (status & SERVICE_STATUS_MU_GATED) ? 1.0 : 0.0;
 	case CONFIG_EST_LEARNING: return (status & SERVICE_STATUS_LEARNING) ? 1.0 : 0.0;
+	case CONFIG_EST_IMPL_YAW_WHEELS: return (status & SERVICE_STATUS_IMPL_YAW_WHEELS) ? 1.0 : 0.0;
+	case CONFIG_EST_IMPL_YAW_AY: return (status & SERVICE_STATUS_IMPL_YAW_AY) ? 1.0 : 0.0;
+	case CONFIG_EST_IMPL_WHEELS: return (status & SERVICE_STATUS_IMPL_WHEELS) ? 1.0 : 0.0;
+	case CONFIG_EST_IMPL_STEER: return (status & SERVICE_STATUS_IMPL_STEER) ? 1.0 : 0.0;
+	case CONFIG_EST_OUT_OF_BOUNDS: return (status & SERVICE_STATUS_OUT_OF_BOUNDS) ? 1.0 : 0.0;
+	case CONFIG_EST_INCONSISTENT: return (status & SERVICE_STATUS_INCONSISTENT) ? 1.0 : 0.0;
 	default: return 0.0;
 	}
 }
@@ -486,7 +524,7 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 			if (k == CODEC_SATURATED) {
 				s->n.encode_saturated++;
 				if (o->saturated[e]++ == 0)
-					ret->first_saturated[ret->n] |= 1u << e;
+					ret->first_saturated[ret->n] |= UINT64_C(1) << e;
 			} else if (k < 0)
 				s->n.encode_failed++;
 		}
@@ -564,13 +602,53 @@ static void fill_input(const struct service *s, int64_t t_us, int64_t dt_us,
 #undef CH_OK
 }
 
+/* The plausibility checks and the consistency monitor on this step's
+ * inputs and estimate: their status bits (each of which clears VALID). */
+static uint32_t monitors_step(struct service *s, const struct observer_input *in,
+			      const struct observer_output *est, bool est_ok, int64_t t_us)
+{
+	static const uint32_t bit[PLAUS_X_MAX] = {
+		[PLAUS_YAW_WHEELS] = SERVICE_STATUS_IMPL_YAW_WHEELS,
+		[PLAUS_YAW_AY] = SERVICE_STATUS_IMPL_YAW_AY,
+		[PLAUS_WHEELS] = SERVICE_STATUS_IMPL_WHEELS,
+		[PLAUS_STEER_SIGN] = SERVICE_STATUS_IMPL_STEER,
+		[PLAUS_BOUNDS] = SERVICE_STATUS_OUT_OF_BOUNDS,
+	};
+	struct plaus_input p;
+	uint32_t tripped, status = 0;
+	int i;
+
+	p.steer_wheel_rad = (double)in->steer_wheel_rad;
+	p.steer_ok = in->steer_valid;
+	for (i = 0; i < VEHICLE_WHEEL_N; i++) {
+		p.wheel_mps[i] = (double)in->wheel_mps[i];
+		p.wheel_ok[i] = in->wheel_valid[i];
+	}
+	p.yaw_rate_rps = (double)in->yaw_rate_rps;
+	p.yaw_ok = in->yaw_rate_valid;
+	p.ax_mps2 = (double)in->ax_mps2;
+	p.ax_ok = in->ax_valid;
+	p.ay_mps2 = (double)in->ay_mps2;
+	p.ay_ok = in->ay_valid;
+	p.vg_mps = (double)est->vg_mps;
+	p.beta_rad = (double)est->beta_rad;
+	p.est_ok = est_ok;
+	tripped = plaus_step(&s->plaus, &p, t_us);
+	for (i = 0; i < PLAUS_X_MAX; i++)
+		if (tripped & (1u << i))
+			status |= bit[i];
+	if (consist_step(&s->consist, (double)est->nis, est->nis_dof, t_us))
+		status |= SERVICE_STATUS_INCONSISTENT;
+	return status;
+}
+
 /* A good trigger frame arrived at t_us. */
 static void step(struct service *s, int64_t t_us, struct service_out *ret)
 {
 	struct health h = assess(s, t_us);
 	struct observer_input in;
 	struct observer_output est;
-	uint32_t status = 0;
+	uint32_t status = 0, monitors;
 	int64_t dt_us;
 	int k;
 
@@ -617,9 +695,15 @@ static void step(struct service *s, int64_t t_us, struct service_out *ret)
 		status |= SERVICE_STATUS_LEARNING;
 	if (h.degraded || (est.status & OBS_STATUS_INPUT_REJECTED))
 		status |= SERVICE_STATUS_INPUT_DEGRADED;
+	monitors = monitors_step(s, &in, &est,
+				 k == 0 && (est.status & OBS_STATUS_UPDATED) &&
+					 !(est.status & OBS_STATUS_LOW_SPEED),
+				 t_us);
+	status |= monitors;
 	if (k == 0 && h.required_usable && t_us - s->reset_us >= s->settle_us &&
 	    (est.status & OBS_STATUS_RUNNING) &&
-	    !(est.status & (OBS_STATUS_LOW_SPEED | OBS_STATUS_STEP_REFUSED)) && output_finite(&est))
+	    !(est.status & (OBS_STATUS_LOW_SPEED | OBS_STATUS_STEP_REFUSED)) && output_finite(&est) &&
+	    !monitors)
 		status |= SERVICE_STATUS_VALID;
 	s->reset_pending = false;
 	s->started = true;
@@ -656,6 +740,32 @@ static void on_bus_off(struct service *s)
 	}
 }
 
+/* The time of a timer call or of a supervised message's frame: the latest
+ * one kept; a frame dated back beyond the slack restarts supervision and the
+ * filter on the new clock (service.h). A timer call dated earlier only polls
+ * at its time: the frames' times are what supervision keeps. */
+static void clock_advance(struct service *s, int64_t t_us, bool frame)
+{
+	int i, j;
+
+	if (s->now_us == INT64_MIN || t_us >= s->now_us) {
+		s->now_us = t_us;
+		return;
+	}
+	if (!frame || (uint64_t)s->now_us - (uint64_t)t_us <= (uint64_t)s->clock_slack_us)
+		return;
+	s->n.clock_backwards++;
+	s->lost = true;
+	for (i = 0; i < s->n_msgs; i++) {
+		supervise_clock_back(&s->msgs[i].sup);
+		for (j = 0; j < s->msgs[i].n_channels; j++)
+			inputs_interrupt(&s->channels[s->msgs[i].channels[j]]);
+	}
+	s->next_heartbeat_us = INT64_MAX;
+	s->last_step_us = t_us - 1; /* a trigger frame at t_us is not "back in time" */
+	s->now_us = t_us;
+}
+
 int service_on_frame(struct service *s, const struct candump_frame *f, int64_t t_us,
 		     struct service_out *ret)
 {
@@ -676,6 +786,7 @@ int service_on_frame(struct service *s, const struct candump_frame *f, int64_t t
 		return 0;
 	}
 	m = &s->msgs[mi];
+	clock_advance(s, t_us, true);
 	poll_all(s, t_us);
 	if (supervise_frame(&m->sup, f, t_us) != SUPERVISE_OK) {
 		for (j = 0; j < m->n_channels; j++)
@@ -694,6 +805,7 @@ int service_on_timer(struct service *s, int64_t t_us, struct service_out *ret)
 	struct service_msg *trig = &s->msgs[s->trigger];
 
 	out_clear(ret);
+	clock_advance(s, t_us, false);
 	poll_all(s, t_us);
 	if (supervise_poll(&trig->sup, t_us) || !s->ever_stepped) {
 		s->next_heartbeat_us = INT64_MAX;
@@ -725,12 +837,12 @@ int64_t service_next_deadline(const struct service *s)
 			d = m;
 	}
 	if (s->ever_stepped && s->msgs[s->trigger].sup.timed_out) {
-		int64_t h = s->next_heartbeat_us == INT64_MAX ? s->last_step_us : s->next_heartbeat_us;
+		int64_t h = s->next_heartbeat_us == INT64_MAX ? s->now_us : s->next_heartbeat_us;
 
 		if (h < d)
 			d = h;
 	}
-	return d;
+	return d < s->now_us ? s->now_us : d;
 }
 
 const struct service_counters *service_counters(const struct service *s)
@@ -793,7 +905,8 @@ int service_format_counters(const struct service *s, char *buf, size_t size)
 		append_saturated(s, buf, size, &pos, false);
 		append(size, &pos, snprintf(buf + pos, size - pos, ")"));
 	}
-	append(size, &pos, snprintf(buf + pos, size - pos, " encode_failed=%u\n", s->n.encode_failed));
+	append(size, &pos, snprintf(buf + pos, size - pos, " encode_failed=%u clock_backwards=%u\n",
+				    s->n.encode_failed, s->n.clock_backwards));
 	for (i = 0; i < s->n_msgs; i++) {
 		append(size, &pos, snprintf(buf + pos, size - pos, "message %s: ", s->msgs[i].name));
 		append(size, &pos, supervise_counters_format(&s->msgs[i].sup.n, buf + pos, size - pos));
@@ -815,6 +928,10 @@ int service_format_counters(const struct service *s, char *buf, size_t size)
 			oc->steps, oc->low_speed_steps, oc->refused_steps, oc->rejected_fields,
 			oc->resets, oc->update_failures, oc->mu_observable_steps,
 			oc->mu_gated, oc->mu_raised, oc->learn_steps, oc->mu_step_capped));
+	append(size, &pos, plaus_counters_format(&s->plaus.n, buf + pos, size - pos));
+	append(size, &pos, snprintf(buf + pos, size - pos, "\n"));
+	append(size, &pos, consist_counters_format(&s->consist, buf + pos, size - pos));
+	append(size, &pos, snprintf(buf + pos, size - pos, "\n"));
 	if (s->n.encode_saturated) {
 		append(size, &pos, snprintf(buf + pos, size - pos, "saturated:"));
 		append_saturated(s, buf, size, &pos, true);

@@ -192,6 +192,12 @@ static void check_decodes(const struct service_out *out, const struct candump_fr
 		case CONFIG_EST_FILTER_RESET: si = (out->status & SERVICE_STATUS_FILTER_RESET) ? 1 : 0; break;
 		case CONFIG_EST_MU_GATED: si = (out->status & SERVICE_STATUS_MU_GATED) ? 1 : 0; break;
 		case CONFIG_EST_LEARNING: si = (out->status & SERVICE_STATUS_LEARNING) ? 1 : 0; break;
+		case CONFIG_EST_IMPL_YAW_WHEELS: si = (out->status & SERVICE_STATUS_IMPL_YAW_WHEELS) ? 1 : 0; break;
+		case CONFIG_EST_IMPL_YAW_AY: si = (out->status & SERVICE_STATUS_IMPL_YAW_AY) ? 1 : 0; break;
+		case CONFIG_EST_IMPL_WHEELS: si = (out->status & SERVICE_STATUS_IMPL_WHEELS) ? 1 : 0; break;
+		case CONFIG_EST_IMPL_STEER: si = (out->status & SERVICE_STATUS_IMPL_STEER) ? 1 : 0; break;
+		case CONFIG_EST_OUT_OF_BOUNDS: si = (out->status & SERVICE_STATUS_OUT_OF_BOUNDS) ? 1 : 0; break;
+		case CONFIG_EST_INCONSISTENT: si = (out->status & SERVICE_STATUS_INCONSISTENT) ? 1 : 0; break;
 		default: fail(); return;
 		}
 		/* the field's physical range */
@@ -533,12 +539,15 @@ static void test_trigger_stops(void **state)
 	/* the deadline is the trigger's timeout */
 	d = service_next_deadline(&svc);
 	assert_true(d <= last_trigger_us + 40000);
-	/* the trigger stops; the other two go on; the daemon's timer fires at each deadline */
-	for (i = 0; i < 10; i++) {
-		cycle(&e, 4u, &c);
-		assert_int_equal(c.n_out, 0);
-	}
-	for (t = last_trigger_us; t < e.t_us; t += 1000) {
+	/* the trigger stops; the other two go on; the daemon's timer fires every
+	 * millisecond between their frames (a timeout, once latched, holds for a
+	 * timer dated before the frame that found it) */
+	for (t = last_trigger_us, i = 0; i < 10 || t < e.t_us; t += 1000) {
+		if (i < 10 && t == e.t_us) {
+			cycle(&e, 4u, &c);
+			assert_int_equal(c.n_out, 0);
+			i++;
+		}
 		service_on_timer(&svc, t, &out);
 		if (out.n > 0) {
 			int j;
