@@ -95,13 +95,20 @@ enum supervise_verdict supervise_frame(struct supervise_msg *m, const struct can
 				       int64_t t_us);
 
 /* Timeout check at now_us: true while a good frame is younger than the
- * timeout. A transition into timed out is counted once and resets the
- * recovery run. */
+ * timeout and the message is not latched timed out. A transition into timed
+ * out is counted once and resets the recovery run; the latch holds until the
+ * next good frame, whatever now_us says (an earlier time does not undo it). */
 bool supervise_poll(struct supervise_msg *m, int64_t now_us);
 
 /* Something outside the message's own frames (a bus-off) says frames were
  * lost: its good run starts again from zero, so it must recover anew. */
 void supervise_interrupt(struct supervise_msg *m);
+
+/* The clock went back (the caller's time is earlier than frames already
+ * seen): nothing received so far can be dated on the new clock, so the
+ * message is timed out (latched, not counted as a timeout) and must recover
+ * anew from frames on the new clock. */
+void supervise_clock_back(struct supervise_msg *m);
 
 /* Fresh (supervise_poll true) and recovered (good_run >= recovery_frames). */
 bool supervise_healthy(const struct supervise_msg *m, int64_t now_us);

@@ -740,10 +740,10 @@ static void on_bus_off(struct service *s)
 	}
 }
 
-/* The time of a timer call or of a supervised message's frame: the latest
- * one kept; a frame dated back beyond the slack restarts supervision and the
- * filter on the new clock (service.h). A timer call dated earlier only polls
- * at its time: the frames' times are what supervision keeps. */
+/* The time of any call: the latest one kept; a supervised message's frame
+ * dated back beyond the slack restarts supervision and the filter on the new
+ * clock (service.h). Other calls dated earlier (a timer, an error frame, an
+ * unknown id) store no time: they change nothing. */
 static void clock_advance(struct service *s, int64_t t_us, bool frame)
 {
 	int i, j;
@@ -774,19 +774,19 @@ int service_on_frame(struct service *s, const struct candump_frame *f, int64_t t
 
 	out_clear(ret);
 	s->n.frames++;
+	mi = f->error ? -1 : service_find_msg(s, f);
+	clock_advance(s, t_us, mi >= 0);
 	if (f->error) {
 		s->n.error_frames++;
 		if (f->id & CAN_ERR_BUSOFF)
 			on_bus_off(s);
 		return 0;
 	}
-	mi = service_find_msg(s, f);
 	if (mi < 0) {
 		s->n.unknown_id++;
 		return 0;
 	}
 	m = &s->msgs[mi];
-	clock_advance(s, t_us, true);
 	poll_all(s, t_us);
 	if (supervise_frame(&m->sup, f, t_us) != SUPERVISE_OK) {
 		for (j = 0; j < m->n_channels; j++)

@@ -182,7 +182,11 @@ enum supervise_verdict supervise_frame(struct supervise_msg *m, const struct can
 
 bool supervise_poll(struct supervise_msg *m, int64_t now_us)
 {
-	bool fresh = m->have_good && now_us - m->last_good_us < m->timeout_us;
+	/* The latch holds until the next good frame: a poll dated before the
+	 * last good frame (time went back) must not make the message fresh
+	 * again, or its deadline (none while timed out) and its freshness
+	 * would disagree. */
+	bool fresh = m->have_good && !m->timed_out && now_us - m->last_good_us < m->timeout_us;
 
 	if (!fresh && m->have_good && !m->timed_out) {
 		m->timed_out = true;
@@ -197,6 +201,16 @@ bool supervise_poll(struct supervise_msg *m, int64_t now_us)
 void supervise_interrupt(struct supervise_msg *m)
 {
 	m->good_run = 0;
+}
+
+void supervise_clock_back(struct supervise_msg *m)
+{
+	m->good_run = 0;
+	if (m->have_good && !m->timed_out) {
+		m->timed_out = true;
+		if (m->counter_check)
+			e2e_alive_reset(&m->alive);
+	}
 }
 
 bool supervise_healthy(const struct supervise_msg *m, int64_t now_us)
