@@ -52,6 +52,36 @@ enum dbc_mux_kind {
 	DBC_MUX_X_MAX,
 };
 
+/*
+ * What the parser accepts but a user of the signal or message must refuse:
+ * real files carry some of these in messages nobody reads (VW MQB and the
+ * RAV4 name receivers and transmitters that their BU_ does not list), so the
+ * parser records them, with where they are, instead of rejecting the file.
+ * dbc_signal.flaws and dbc_message.flaws hold 1u << each.
+ */
+enum dbc_flaw {
+	/* of a signal, all on its SG_ line */
+	DBC_FLAW_FACTOR = 0,     /* factor 0, subnormal or not finite (1e-400 reads as 0, 1e999 as inf) */
+	DBC_FLAW_OFFSET,         /* offset not finite */
+	DBC_FLAW_RANGE,          /* minimum above maximum, or either not finite */
+	DBC_FLAW_SIGNED_BIT,     /* a signed 1-bit signal: its raw values are 0 and -1 */
+	DBC_FLAW_RECEIVER,       /* a receiver that BU_ does not name (Vector__XXX is no node) */
+	DBC_FLAW_SIGNAL_X_MAX,
+	/* of a message */
+	DBC_FLAW_CLASSIC_LENGTH = DBC_FLAW_SIGNAL_X_MAX, /* over 8 bytes without a CAN FD VFrameFormat */
+	DBC_FLAW_MULTIPLEXERS,   /* two multiplexers (M) that no SG_MUL_VAL_ nests */
+	DBC_FLAW_TRANSMITTER,    /* a transmitter that BU_ does not name */
+	DBC_FLAW_X_MAX,
+	DBC_FLAW_INVALID = -1
+};
+
+#define DBC_FLAW_MESSAGE_N (DBC_FLAW_X_MAX - DBC_FLAW_SIGNAL_X_MAX)
+
+/* A place in the file: 1-based line and byte column. */
+struct dbc_where {
+	uint32_t line, column;
+};
+
 struct dbc_value {
 	int64_t raw;       /* raw value the text names */
 	dbc_text_ref text;
@@ -84,6 +114,8 @@ struct dbc_signal {
 	dbc_text_ref receivers; /* comma-separated node names */
 	dbc_text_ref comment;
 	uint32_t line;         /* where the SG_ line is, for the caller's messages */
+	uint16_t flaws;        /* 1u << enum dbc_flaw, signal flaws only */
+	uint32_t flaw_column[DBC_FLAW_SIGNAL_X_MAX]; /* where each flaw is on the SG_ line */
 };
 
 struct dbc_message {
@@ -99,6 +131,8 @@ struct dbc_message {
 	int32_t cycle_time_ms; /* GenMsgCycleTime or its BA_DEF_DEF_ default; -1 if neither */
 	dbc_text_ref comment;
 	uint32_t line;         /* where the BO_ line is */
+	uint16_t flaws;        /* 1u << enum dbc_flaw, message flaws only */
+	struct dbc_where flaw_at[DBC_FLAW_MESSAGE_N]; /* [flaw - DBC_FLAW_SIGNAL_X_MAX] */
 };
 
 struct dbc_node {
@@ -147,7 +181,10 @@ struct dbc_error {
  * numbers with strtod, so LC_NUMERIC must be "C" (the default). Signals may
  * overlap (real files have such signals); references to undefined messages
  * or signals in CM_, BA_, VAL_ and SIG_VALTYPE_ are skipped and counted in
- * db->n_ignored. */
+ * db->n_ignored. What a signal or message may carry but its user must refuse
+ * is recorded in its flaws (enum dbc_flaw). A parse resets every part of *db
+ * first, so a second file parsed into the same storage keeps nothing of the
+ * first. */
 int dbc_parse_buffer(struct dbc *db, const char *buf, size_t len, const char *name,
 		     struct dbc_error *ret_err);
 
@@ -175,6 +212,14 @@ const struct dbc_signal *dbc_find_signal(const struct dbc *db, const struct dbc_
 
 /* The message a signal belongs to. */
 const struct dbc_message *dbc_signal_message(const struct dbc *db, const struct dbc_signal *sig);
+
+/* Does the signal or message carry flaw f, and where (line and column)?
+ * False for a flaw of the other kind. */
+bool dbc_signal_flaw(const struct dbc_signal *sig, enum dbc_flaw f, struct dbc_where *ret_at);
+bool dbc_message_flaw(const struct dbc_message *msg, enum dbc_flaw f, struct dbc_where *ret_at);
+
+/* What flaw f is, in a few words ("factor 0, subnormal or not finite"). */
+const char *dbc_flaw_name(enum dbc_flaw f);
 
 /* The value-table text of a raw value, or NULL if the table has none. */
 const char *dbc_value_text(const struct dbc *db, const struct dbc_signal *sig, int64_t raw);

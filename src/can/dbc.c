@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,6 +15,7 @@
 #define PSEUDO_ID 0xC0000000u
 #define MAX_FILE_BYTES (64u * 1024u * 1024u)
 #define NO_CYCLE (-1)
+#define NO_NODE "Vector__XXX" /* what Vector's tools write where a file names no node */
 
 /* Parser state beside the output tables. */
 struct parser {
@@ -37,6 +39,9 @@ struct parser {
 	const char *mul_val_at[DBC_MAX_SIGNALS]; /* per signal: its SG_MUL_VAL_, for errors */
 	dbc_text_ref msg_long[DBC_MAX_MESSAGES], sig_long[DBC_MAX_SIGNALS]; /* System*LongSymbol */
 	const char *msg_long_at[DBC_MAX_MESSAGES], *sig_long_at[DBC_MAX_SIGNALS];
+	/* checked once every BU_ and VFrameFormat is known (resolve) */
+	struct dbc_where len_at[DBC_MAX_MESSAGES], tx_at[DBC_MAX_MESSAGES];
+	const char *rx_at[DBC_MAX_SIGNALS];    /* per signal: its first receiver, NULL if none */
 };
 
 /* ---- positions and errors ---- */
@@ -63,6 +68,13 @@ static uint32_t line_of(struct parser *ps, const char *at)
 	uint32_t line, col;
 	position(ps, at, &line, &col);
 	return line;
+}
+
+static struct dbc_where where_of(struct parser *ps, const char *at)
+{
+	struct dbc_where w;
+	position(ps, at, &w.line, &w.column);
+	return w;
 }
 
 __attribute__((format(printf, 4, 5)))
@@ -447,6 +459,7 @@ static int parse_bu(struct parser *ps)
 		r = lex_ident(ps, db->nodes[db->n_nodes].name, DBC_NAME_MAX, "a node name");
 		if (r < 0)
 			return r;
+		db->nodes[db->n_nodes].comment = 0; /* not the previous file's (a reload) */
 		db->n_nodes++;
 	}
 }
@@ -490,6 +503,7 @@ static int parse_bo(struct parser *ps)
 		return SYNTAX(ps, len_at, "expected a message length of 0..%d bytes", DBC_MAX_PAYLOAD);
 	/* transmitter: optional, but not the keyword of the next statement */
 	skip_space(ps);
+	const char *tx_at = ps->p;
 	if (is_alpha(peek(ps))) {
 		const char *save = ps->p;
 		if ((r = lex_ident(ps, tx, sizeof(tx), "the transmitting node")) < 0)
@@ -540,6 +554,8 @@ static int parse_bo(struct parser *ps)
 	m->line = line_of(ps, id_at);
 	ps->cycle_set[db->n_messages] = false;
 	ps->vff[db->n_messages] = -1;
+	ps->len_at[db->n_messages] = where_of(ps, len_at);
+	ps->tx_at[db->n_messages] = where_of(ps, tx_at);
 	ps->cur_msg = (int32_t)db->n_messages;
 	db->n_messages++;
 	return 0;
@@ -553,6 +569,12 @@ static uint32_t signal_end_bit(uint32_t start, uint32_t length, bool intel)
 		return start + length;
 	uint32_t msb = 8u * (start / 8u) + 7u - start % 8u;
 	return msb + length;
+}
+
+static void flaw_signal(struct parser *ps, struct dbc_signal *s, enum dbc_flaw f, const char *at)
+{
+	s->flaws |= (uint16_t)(1u << f);
+	s->flaw_column[f] = where_of(ps, at).column;
 }
 
 static int parse_sg(struct parser *ps, const char *kw_at)
@@ -626,15 +648,26 @@ static int parse_sg(struct parser *ps, const char *kw_at)
 	skip_space(ps);
 	if (peek(ps) != '+' && peek(ps) != '-')
 		return SYNTAX(ps, ps->p, "expected '+' (unsigned) or '-' (signed) after the byte order");
+	const char *sign_at = ps->p;
 	s.is_signed = *ps->p == '-';
 	ps->p++;
-	if ((r = expect_char(ps, '(', "before the factor")) < 0 ||
-	    (r = lex_double(ps, &s.factor, "a factor")) < 0 ||
-	    (r = expect_char(ps, ',', "between factor and offset")) < 0 ||
-	    (r = lex_double(ps, &s.offset, "an offset")) < 0 ||
+	const char *factor_at, *offset_at, *min_at;
+	if ((r = expect_char(ps, '(', "before the factor")) < 0)
+		return r;
+	skip_space(ps);
+	factor_at = ps->p;
+	if ((r = lex_double(ps, &s.factor, "a factor")) < 0 ||
+	    (r = expect_char(ps, ',', "between factor and offset")) < 0)
+		return r;
+	skip_space(ps);
+	offset_at = ps->p;
+	if ((r = lex_double(ps, &s.offset, "an offset")) < 0 ||
 	    (r = expect_char(ps, ')', "after the offset")) < 0 ||
-	    (r = expect_char(ps, '[', "before the minimum")) < 0 ||
-	    (r = lex_double(ps, &s.minimum, "a minimum")) < 0 ||
+	    (r = expect_char(ps, '[', "before the minimum")) < 0)
+		return r;
+	skip_space(ps);
+	min_at = ps->p;
+	if ((r = lex_double(ps, &s.minimum, "a minimum")) < 0 ||
 	    (r = expect_char(ps, '|', "between minimum and maximum")) < 0 ||
 	    (r = lex_double(ps, &s.maximum, "a maximum")) < 0 ||
 	    (r = expect_char(ps, ']', "after the maximum")) < 0 ||
@@ -644,7 +677,7 @@ static int parse_sg(struct parser *ps, const char *kw_at)
 	/* receivers: names separated by commas or blanks, up to the line end */
 	char rx[1024];
 	size_t rx_n = 0;
-	const char *rx_at = ps->p;
+	const char *rx_at = ps->p, *rx_first = NULL;
 	for (;;) {
 		skip_blank(ps);
 		if (at_end(ps) || *ps->p == '\n')
@@ -656,6 +689,8 @@ static int parse_sg(struct parser *ps, const char *kw_at)
 		const char *n_at = ps->p;
 		if (!is_alpha(*ps->p))
 			return SYNTAX(ps, n_at, "expected a receiving node name or the end of the line");
+		if (!rx_first)
+			rx_first = n_at;
 		while (!at_end(ps) && (is_alpha(*ps->p) || is_digit(*ps->p)))
 			ps->p++;
 		size_t n = (size_t)(ps->p - n_at);
@@ -693,9 +728,19 @@ static int parse_sg(struct parser *ps, const char *kw_at)
 	s.start_bit = (uint16_t)start;
 	s.length = (uint8_t)length;
 	s.line = line_of(ps, name_at);
+	/* what only a user of the signal refuses (enum dbc_flaw), in file order */
+	if (s.is_signed && s.length == 1)
+		flaw_signal(ps, &s, DBC_FLAW_SIGNED_BIT, sign_at);
+	if (!isnormal(s.factor))
+		flaw_signal(ps, &s, DBC_FLAW_FACTOR, factor_at);
+	if (!isfinite(s.offset))
+		flaw_signal(ps, &s, DBC_FLAW_OFFSET, offset_at);
+	if (!isfinite(s.minimum) || !isfinite(s.maximum) || s.minimum > s.maximum)
+		flaw_signal(ps, &s, DBC_FLAW_RANGE, min_at);
 	if (s.mux_kind == DBC_MUX_MULTIPLEXER && m->multiplexer < 0)
 		m->multiplexer = (int32_t)db->n_signals;
 	ps->mux_at[db->n_signals] = mux_at;
+	ps->rx_at[db->n_signals] = rx_first;
 	db->signals[db->n_signals++] = s;
 	m->n_signals++;
 	return 0;
@@ -1149,6 +1194,48 @@ static int rename_long(struct parser *ps)
 	return 0;
 }
 
+static bool is_node(const struct dbc *db, const char *name)
+{
+	if (strcmp(name, NO_NODE) == 0)
+		return true;
+	for (uint32_t i = 0; i < db->n_nodes; i++)
+		if (strcmp(db->nodes[i].name, name) == 0)
+			return true;
+	return false;
+}
+
+static void flaw_message(struct dbc_message *m, enum dbc_flaw f, struct dbc_where at)
+{
+	m->flaws |= (uint16_t)(1u << f);
+	m->flaw_at[f - DBC_FLAW_SIGNAL_X_MAX] = at;
+}
+
+/* The first receiver on the signal's line (from at) that BU_ does not name. */
+static void check_receivers(struct parser *ps, struct dbc_signal *s, const char *at)
+{
+	char name[DBC_NAME_MAX];
+	const char *q = at;
+
+	while (q && q < ps->end && *q != '\n') {
+		if (!is_alpha(*q)) {
+			q++;
+			continue;
+		}
+		const char *n_at = q;
+		while (q < ps->end && (is_alpha(*q) || is_digit(*q)))
+			q++;
+		size_t n = (size_t)(q - n_at);
+		if (n < sizeof(name)) {
+			memcpy(name, n_at, n);
+			name[n] = '\0';
+			if (is_node(ps->db, name))
+				continue;
+		}
+		flaw_signal(ps, s, DBC_FLAW_RECEIVER, n_at);
+		return;
+	}
+}
+
 static int resolve(struct parser *ps)
 {
 	struct dbc *db = ps->db;
@@ -1173,13 +1260,22 @@ static int resolve(struct parser *ps)
 			int k = -2 - ps->vff_default;
 			m->fd = k < 64 && (ps->vff_fd_mask >> k & 1u) != 0;
 		}
+		if (!m->fd && m->length > 8)
+			flaw_message(m, DBC_FLAW_CLASSIC_LENGTH, ps->len_at[i]);
+		if (m->transmitter[0] && !is_node(db, m->transmitter))
+			flaw_message(m, DBC_FLAW_TRANSMITTER, ps->tx_at[i]);
 		/* the root multiplexer: an M that SG_MUL_VAL_ did not place under another */
 		uint32_t end = (uint32_t)m->first_signal + m->n_signals;
 		unsigned roots = 0;
 		m->multiplexer = -1;
 		for (uint32_t s = m->first_signal; s < end; s++)
-			if (db->signals[s].mux_kind == DBC_MUX_MULTIPLEXER && roots++ == 0)
-				m->multiplexer = (int32_t)s;
+			if (db->signals[s].mux_kind == DBC_MUX_MULTIPLEXER) {
+				if (roots == 0)
+					m->multiplexer = (int32_t)s;
+				else if (roots == 1)
+					flaw_message(m, DBC_FLAW_MULTIPLEXERS, where_of(ps, ps->mux_at[s]));
+				roots++;
+			}
 		/* multiplexed signals without SG_MUL_VAL_ hang on the root */
 		for (uint32_t s = m->first_signal; s < end; s++) {
 			struct dbc_signal *sig = &db->signals[s];
@@ -1196,6 +1292,9 @@ static int resolve(struct parser *ps)
 			sig->mux_parent = m->multiplexer;
 		}
 	}
+	/* receivers BU_ does not name (every BU_ is read by now) */
+	for (uint32_t s = 0; s < db->n_signals; s++)
+		check_receivers(ps, &db->signals[s], ps->rx_at[s]);
 	/* multiplexer chains must end (SG_MUL_VAL_ could make a loop) */
 	for (uint32_t s = 0; s < db->n_signals; s++) {
 		int32_t k = (int32_t)s;
@@ -1226,12 +1325,11 @@ static int resolve(struct parser *ps)
 	return 0;
 }
 
+/* Everything a parse fills, reset: a file parsed into storage that held
+ * another keeps nothing of it (a node without CM_ had kept the old comment). */
 static void empty(struct dbc *db)
 {
-	db->n_messages = db->n_signals = db->n_values = db->n_nodes = db->n_ranges = 0;
-	db->n_ignored = 0;
-	db->comment = 0;
-	db->pool[0] = '\0';
+	memset(db, 0, sizeof(*db));
 	db->pool_used = 1;
 }
 
@@ -1454,6 +1552,41 @@ const struct dbc_signal *dbc_find_signal(const struct dbc *db, const struct dbc_
 const struct dbc_message *dbc_signal_message(const struct dbc *db, const struct dbc_signal *sig)
 {
 	return &db->messages[sig->message];
+}
+
+bool dbc_signal_flaw(const struct dbc_signal *sig, enum dbc_flaw f, struct dbc_where *ret_at)
+{
+	if (f < 0 || f >= DBC_FLAW_SIGNAL_X_MAX || !(sig->flaws >> f & 1u))
+		return false;
+	if (ret_at) {
+		ret_at->line = sig->line;
+		ret_at->column = sig->flaw_column[f];
+	}
+	return true;
+}
+
+bool dbc_message_flaw(const struct dbc_message *msg, enum dbc_flaw f, struct dbc_where *ret_at)
+{
+	if (f < DBC_FLAW_SIGNAL_X_MAX || f >= DBC_FLAW_X_MAX || !(msg->flaws >> f & 1u))
+		return false;
+	if (ret_at)
+		*ret_at = msg->flaw_at[f - DBC_FLAW_SIGNAL_X_MAX];
+	return true;
+}
+
+const char *dbc_flaw_name(enum dbc_flaw f)
+{
+	static const char *const names[DBC_FLAW_X_MAX] = {
+		[DBC_FLAW_FACTOR] = "a factor of 0, subnormal or not finite",
+		[DBC_FLAW_OFFSET] = "an offset that is not finite",
+		[DBC_FLAW_RANGE] = "a minimum above its maximum (or one not finite)",
+		[DBC_FLAW_SIGNED_BIT] = "a signed 1-bit field (raw values 0 and -1)",
+		[DBC_FLAW_RECEIVER] = "a receiver that BU_ does not name",
+		[DBC_FLAW_CLASSIC_LENGTH] = "over 8 bytes without a CAN FD frame format (VFrameFormat)",
+		[DBC_FLAW_MULTIPLEXERS] = "a second multiplexer (M) that no SG_MUL_VAL_ nests",
+		[DBC_FLAW_TRANSMITTER] = "a transmitter that BU_ does not name",
+	};
+	return f >= 0 && f < DBC_FLAW_X_MAX ? names[f] : "(invalid)";
 }
 
 const char *dbc_value_text(const struct dbc *db, const struct dbc_signal *sig, int64_t raw)
