@@ -182,6 +182,16 @@ static void log_saturations(const struct service *s, const struct service_out *o
 	}
 }
 
+/* "LOG:LINE: " in offline mode (the line being fed), "" live. */
+static const char *frame_where(const struct daemon *d, char *buf, size_t size)
+{
+	if (d->input_line == 0 || d->input_name == NULL)
+		return "";
+	snprintf(buf, size, "%s:%" PRIu64 ": ", strcmp(d->input_name, "-") == 0 ? "<stdin>" : d->input_name,
+		 d->input_line);
+	return buf;
+}
+
 int daemon_feed(struct daemon *d, const struct candump_frame *f, int64_t t_us,
 		struct service_out *out)
 {
@@ -189,6 +199,8 @@ int daemon_feed(struct daemon *d, const struct candump_frame *f, int64_t t_us,
 	struct supervise_counters before;
 	uint32_t accepted_before[CONFIG_IN_X_MAX];
 	struct inputs_counters in_before[CONFIG_IN_X_MAX];
+	char wbuf[CONFIG_PATH_MAX + 32];
+	const char *w = frame_where(d, wbuf, sizeof(wbuf));
 	bool announce;
 	int mi, n, k;
 
@@ -212,19 +224,19 @@ int daemon_feed(struct daemon *d, const struct candump_frame *f, int64_t t_us,
 			d->n.bus_off++;
 			if (log_burst_ok(d->n.bus_off, &announce))
 				log_msg(LOG_WARNING, announce ? "further bus-off reports are only counted"
-						: "bus-off reported at " FRAME_TS_FMT " (error frame " FRAME_ID_FMT ")",
-					FRAME_TS_ARG(f), 8, f->id | CANDUMP_ERR_FLAG);
+						: "%sbus-off reported at " FRAME_TS_FMT " (error frame " FRAME_ID_FMT ")",
+					w, FRAME_TS_ARG(f), 8, f->id | CANDUMP_ERR_FLAG);
 		} else if (log_burst_ok(d->n.error_frames, &announce)) {
 			log_msg(LOG_NOTICE, announce ? "further error frames are only counted"
-					: "CAN error frame " FRAME_ID_FMT " at " FRAME_TS_FMT " (class 0x%" PRIX32 ")",
-				8, f->id | CANDUMP_ERR_FLAG, FRAME_TS_ARG(f), (uint32_t)(f->id & CAN_ERR_MASK));
+					: "%sCAN error frame " FRAME_ID_FMT " at " FRAME_TS_FMT " (class 0x%" PRIX32 ")",
+				w, 8, f->id | CANDUMP_ERR_FLAG, FRAME_TS_ARG(f), (uint32_t)(f->id & CAN_ERR_MASK));
 		}
 	} else if (mi < 0) {
 		d->n.unknown_id++;
 		if (log_burst_ok(d->n.unknown_id, &announce))
 			log_msg(LOG_DEBUG, announce ? "further frames of unknown ids are only counted"
-					: "frame " FRAME_ID_FMT " at " FRAME_TS_FMT ": id not in the configuration, ignored",
-				FRAME_ID_ARG(f), FRAME_TS_ARG(f));
+					: "%sframe " FRAME_ID_FMT " at " FRAME_TS_FMT ": id not in the configuration, ignored",
+				w, FRAME_ID_ARG(f), FRAME_TS_ARG(f));
 	} else {
 		const struct service_msg *m = &s->msgs[mi];
 		const struct dbc_message *dm = dbc_find_message(
@@ -238,8 +250,8 @@ int daemon_feed(struct daemon *d, const struct candump_frame *f, int64_t t_us,
 				if (announce)
 					log_msg(LOG_WARNING, "further rejected frames are only counted");
 				else
-					log_msg(LOG_WARNING, "frame " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
-						" rejected: %s (length %u)", FRAME_ID_ARG(f), name,
+					log_msg(LOG_WARNING, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
+						" rejected: %s (length %u)", w, FRAME_ID_ARG(f), name,
 						FRAME_TS_ARG(f), supervise_verdict_name(v), (unsigned)f->len);
 			}
 		}
@@ -253,8 +265,8 @@ int daemon_feed(struct daemon *d, const struct candump_frame *f, int64_t t_us,
 					if (announce)
 						log_msg(LOG_NOTICE, "further rejected signal values are only counted");
 					else
-						log_msg(LOG_NOTICE, "frame " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
-							": %s value rejected: %s", FRAME_ID_ARG(f), name,
+						log_msg(LOG_NOTICE, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
+							": %s value rejected: %s", w, FRAME_ID_ARG(f), name,
 							FRAME_TS_ARG(f), config_input_name(ch->input), why);
 				}
 			}

@@ -62,6 +62,7 @@ struct daemon {
 	FILE *dump_inputs;           /* --dump-inputs, or NULL */
 	FILE *dump_estimates;        /* --dump-estimates, or NULL */
 	const char *input_name;      /* offline: the input's name in messages ("-" = stdin) */
+	uint64_t input_line;         /* offline: the line being fed, for messages (0: live) */
 	struct daemon_state state;   /* the learned state file */
 	volatile int stop;           /* set to leave a loop */
 };

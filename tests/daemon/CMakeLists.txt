@@ -130,7 +130,7 @@ gripd_expect(NAME gripd_line_truncated RC 0 ARGS ${sim} --input truncated.log --
   MATCH "^<4>gripd: truncated.log:3:8: bad line, skipped: expected 6 digits of microseconds$"
         "^<4>gripd: truncated.log:4:27: bad line, skipped: odd number of hex digits: expected a second digit of byte 2$"
         "^<4>gripd: truncated.log:5:20: bad line, skipped: expected '#' after the id$"
-        "^<4>gripd: frame 0B1 \\(ESP_DYNAMICS\\) at 1.010000 rejected: short frame \\(length 7\\)$"
+        "^<4>gripd: truncated.log:2: frame 0B1 \\(ESP_DYNAMICS\\) at 1.010000 rejected: short frame \\(length 7\\)$"
         "counters: lines=5 skipped_lines=0 bad_lines=3 ")
 gripd_expect(NAME gripd_line_bad_hex RC 0 ARGS ${sim} --input bad-hex.log
   MATCH "^<4>gripd: bad-hex.log:1:24: bad line, skipped: expected a hex digit or end of line, got 'G'$"
@@ -142,21 +142,52 @@ gripd_expect(NAME gripd_line_too_long RC 0 ARGS ${sim} --input long-line.log
   MATCH "^<4>gripd: long-line.log:1: bad line, skipped: line longer than 512 bytes$"
         " long_lines=1 frames_in=1 unknown_id=1 ")
 gripd_expect(NAME gripd_unknown_id RC 0 ARGS ${sim} --verbose --input unknown-id.log
-  MATCH "^<7>gripd: frame 123 at 1.000000: id not in the configuration, ignored$"
+  MATCH "^<7>gripd: unknown-id.log:1: frame 123 at 1.000000: id not in the configuration, ignored$"
         " frames_in=1 unknown_id=1 rejected=0 ")
 gripd_expect(NAME gripd_short_frame RC 0 ARGS ${sim} --input short-frame.log
-  MATCH "^<4>gripd: frame 0B1 \\(ESP_DYNAMICS\\) at 1.000000 rejected: short frame \\(length 2\\)$"
+  MATCH "^<4>gripd: short-frame.log:1: frame 0B1 \\(ESP_DYNAMICS\\) at 1.000000 rejected: short frame \\(length 2\\)$"
         "message ESP_DYNAMICS: frames=1 accepted=0 short=1 ")
 gripd_expect(NAME gripd_garbage_input RC 0 ARGS ${sim} --input garbage.bin
   MATCH " frames_in=0 ")
 gripd_expect(NAME gripd_time_backwards RC 0 ARGS ${sim} --input backwards.log
   MATCH " frames_in=3 ")
 gripd_expect(NAME gripd_error_frames RC 0 ARGS ${sim} --input error-frames.log
-  MATCH "^<4>gripd: bus-off reported at 1.000000 \\(error frame 20000040\\)$"
-        "^<5>gripd: CAN error frame 20000004 at 1.100000 \\(class 0x4\\)$"
+  MATCH "^<4>gripd: error-frames.log:1: bus-off reported at 1.000000 \\(error frame 20000040\\)$"
+        "^<5>gripd: error-frames.log:2: CAN error frame 20000004 at 1.100000 \\(class 0x4\\)$"
         " error_frames=2 bus_off=1 ")
 gripd_expect(NAME gripd_interface_override RC 0 ARGS ${sim} --interface can7 --input ${PROJECT_SOURCE_DIR}/tests/replay/chicane60-faults.log --quiet
   MATCH "^\\([0-9]+\\.[0-9]{6}\\) can7 300#[0-9A-F]{16}$" NO_MATCH " vcan0 ")
+# Time that jumps (service and offline mode): gaps of a second, an hour and a
+# day, time going back, arrival jitter (test_time_jumps, at the service);
+# the same through gripd with the line and times warned, one heartbeat set
+# per gap, output bounded by input, the summary and progress lines
+# (time-jumps.sh, with the VW MQB reproducers of a day's gap and of time
+# going back after a timeout when the VW DBC is there).
+add_executable(test_time_jumps test_time_jumps.c)
+target_include_directories(test_time_jumps PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
+target_link_libraries(test_time_jumps PRIVATE gripd_lib PkgConfig::CMOCKA)
+add_test(NAME daemon_time_jumps_service COMMAND test_time_jumps)
+set_tests_properties(daemon_time_jumps_service PROPERTIES LABELS daemon TIMEOUT 120)
+set(vw_dbc ${GRIPD_SHARED_DIR}/data/vw_mqb/vw_mqb.dbc)
+add_test(NAME daemon_time_jumps
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/time-jumps.sh ${gripd} ${sim_conf} ${dbc}
+          ${PROJECT_SOURCE_DIR}/tests/replay/chicane60-faults.log
+          ${PROJECT_SOURCE_DIR}/conf/vw-mqb.conf ${vw_dbc} ${data})
+set_tests_properties(daemon_time_jumps PROPERTIES LABELS daemon TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "time_jumps: PASS" FAIL_REGULAR_EXPRESSION "FAIL")
+gripd_expect(NAME gripd_day_gap RC 0 ARGS --config ${PROJECT_SOURCE_DIR}/conf/vw-mqb.conf
+    --dbc-input ${vw_dbc} --dbc-output ${dbc} --input vw-mqb-day-gap.log --output /dev/null
+  MATCH "^<4>gripd: vw-mqb-day-gap.log:25: a gap of 86399.910000 s in the log "
+        "^<5>gripd: vw-mqb-day-gap.log: 25 frames in, 4 estimate sets out \\(20 frames\\), "
+  NO_MATCH "deadline does not advance")
+gripd_expect(NAME gripd_time_backwards_after_timeout RC 0 ARGS --config ${PROJECT_SOURCE_DIR}/conf/vw-mqb.conf
+    --dbc-input ${vw_dbc} --dbc-output ${dbc} --input vw-mqb-time-backwards.log --output /dev/null
+  MATCH "^<4>gripd: vw-mqb-time-backwards.log:11: the log's time goes back 0.961000 s "
+        " clock_backwards=1$"
+  NO_MATCH "deadline does not advance")
+if(NOT EXISTS ${vw_dbc})
+  set_tests_properties(gripd_day_gap gripd_time_backwards_after_timeout PROPERTIES DISABLED TRUE)
+endif()
 add_test(NAME gripd_offline_signals COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offline-signals.sh ${gripd} ${sim_conf})
 set_tests_properties(gripd_offline_signals PROPERTIES LABELS daemon TIMEOUT 60
   PASS_REGULAR_EXPRESSION "PASS: SIGUSR1" FAIL_REGULAR_EXPRESSION "FAIL")
