@@ -11,6 +11,7 @@
 
 static const char *const kind_names[SIM_FAULT_KIND_MAX] = {
 	"drop", "stop", "badcrc", "freeze", "na", "oor", "burst", "busoff", "glitch",
+	"stuck", "offset", "scale", "flip", "drift",
 };
 
 #define FIELDS_MAX 5
@@ -59,7 +60,7 @@ int sim_fault_parse(const char *spec, struct sim_fault *ret, char *err, size_t e
 		if (strcmp(field[0], kind_names[k]) == 0)
 			f.kind = (enum sim_fault_kind)k;
 	if (f.kind == SIM_FAULT_INVALID) {
-		snprintf(err, err_size, "fault '%s': unknown kind '%s' (drop, stop, badcrc, freeze, na, oor, burst, busoff, glitch)",
+		snprintf(err, err_size, "fault '%s': unknown kind '%s' (drop, stop, badcrc, freeze, na, oor, burst, busoff, glitch, stuck, offset, scale, flip, drift)",
 			 spec, field[0]);
 		return -EINVAL;
 	}
@@ -93,6 +94,27 @@ int sim_fault_parse(const char *spec, struct sim_fault *ret, char *err, size_t e
 		     (n == 3 || parse_double(field[3], &f.value) == 0);
 		f.dur_s = INFINITY;
 		break;
+	case SIM_FAULT_STUCK:
+	case SIM_FAULT_FLIP:
+		/* SIGNAL:T0[:DUR] */
+		usage = f.kind == SIM_FAULT_STUCK ? "stuck:SIGNAL:T0[:DUR]" : "flip:SIGNAL:T0[:DUR]";
+		f.signal = n >= 3 ? sim_esp_signal_find(field[1]) : -1;
+		f.dur_s = INFINITY;
+		ok = (n == 3 || n == 4) && f.signal >= 0 && parse_double(field[2], &f.t0_s) == 0 &&
+		     (n == 3 || parse_double(field[3], &f.dur_s) == 0);
+		break;
+	case SIM_FAULT_OFFSET:
+	case SIM_FAULT_SCALE:
+	case SIM_FAULT_DRIFT:
+		/* SIGNAL:T0:X[:DUR] */
+		usage = f.kind == SIM_FAULT_OFFSET ? "offset:SIGNAL:T0:VALUE[:DUR]" :
+			f.kind == SIM_FAULT_SCALE ? "scale:SIGNAL:T0:FACTOR[:DUR]" : "drift:SIGNAL:T0:RATE[:DUR]";
+		f.signal = n >= 4 ? sim_esp_signal_find(field[1]) : -1;
+		f.dur_s = INFINITY;
+		f.has_value = 1;
+		ok = (n == 4 || n == 5) && f.signal >= 0 && parse_double(field[2], &f.t0_s) == 0 &&
+		     parse_double(field[3], &f.value) == 0 && (n == 4 || parse_double(field[4], &f.dur_s) == 0);
+		break;
 	default:
 		usage = f.kind == SIM_FAULT_BURST ? "burst:T0:DUR" : "busoff:T0:DUR";
 		ok = n == 3 && parse_double(field[1], &f.t0_s) == 0 && parse_double(field[2], &f.dur_s) == 0;
@@ -120,4 +142,27 @@ int sim_faults_add(struct sim_faults *fs, const struct sim_fault *f)
 int sim_fault_active(const struct sim_fault *f, double t_s)
 {
 	return t_s >= f->t0_s && t_s < f->t0_s + f->dur_s;
+}
+
+int sim_fault_is_sensor(const struct sim_fault *f)
+{
+	return f->kind == SIM_FAULT_STUCK || f->kind == SIM_FAULT_OFFSET || f->kind == SIM_FAULT_SCALE ||
+	       f->kind == SIM_FAULT_FLIP || f->kind == SIM_FAULT_DRIFT;
+}
+
+double sim_fault_sensor_value(const struct sim_fault *f, struct sim_fault_hold *h, double t_s, double phys)
+{
+	switch (f->kind) {
+	case SIM_FAULT_STUCK:
+		if (!h->held) {
+			h->held = 1;
+			h->value = phys;
+		}
+		return h->value;
+	case SIM_FAULT_OFFSET: return phys + f->value;
+	case SIM_FAULT_SCALE: return phys * f->value;
+	case SIM_FAULT_FLIP: return -phys;
+	case SIM_FAULT_DRIFT: return phys + f->value * (t_s - f->t0_s);
+	default: return phys;
+	}
 }

@@ -19,6 +19,13 @@ enum sim_fault_kind {
 	SIM_FAULT_BUSOFF,  /* busoff:T0:DUR          error passive, bus-off, silence, restart (error frames in the log) */
 	SIM_FAULT_GLITCH,  /* glitch:SIGNAL:T0[:VALUE] one frame from T0 s on carries SIGNAL at VALUE (its
 			    * physical unit), by default a tenth of the raw range off: wrong, in range, good CRC */
+	/* a wrong sensor, from T0 s for DUR s (default: to the end), on the physical value before
+	 * quantisation, in the DBC's unit; frames keep a good CRC and counter */
+	SIM_FAULT_STUCK,   /* stuck:SIGNAL:T0[:DUR]         SIGNAL frozen at its value at T0 */
+	SIM_FAULT_OFFSET,  /* offset:SIGNAL:T0:VALUE[:DUR]  VALUE added */
+	SIM_FAULT_SCALE,   /* scale:SIGNAL:T0:FACTOR[:DUR]  multiplied by FACTOR */
+	SIM_FAULT_FLIP,    /* flip:SIGNAL:T0[:DUR]          sign flipped */
+	SIM_FAULT_DRIFT,   /* drift:SIGNAL:T0:RATE[:DUR]    RATE per second since T0 added */
 	SIM_FAULT_KIND_MAX,
 	SIM_FAULT_INVALID = -1
 };
@@ -29,7 +36,7 @@ struct sim_fault {
 	uint32_t can_id;    /* 0: every message (drop only) */
 	int signal;         /* enum sim_sig for na/oor/glitch */
 	int has_value;      /* glitch: value given */
-	double value;       /* glitch: physical value sent */
+	double value;       /* glitch: physical value sent; offset, scale, drift: VALUE, FACTOR, RATE */
 	double t0_s, dur_s;
 };
 
@@ -45,5 +52,15 @@ int sim_fault_parse(const char *spec, struct sim_fault *ret, char *err, size_t e
 int sim_faults_add(struct sim_faults *fs, const struct sim_fault *f);
 /* Is t_s inside the fault's window? */
 int sim_fault_active(const struct sim_fault *f, double t_s);
+
+/* What a stuck sensor holds (caller storage, one per fault, zeroed at the start). */
+struct sim_fault_hold {
+	int held;
+	double value;
+};
+/* Is f a wrong-sensor fault (stuck, offset, scale, flip, drift)? */
+int sim_fault_is_sensor(const struct sim_fault *f);
+/* The value a wrong sensor sends at t_s instead of phys (f active at t_s). */
+double sim_fault_sensor_value(const struct sim_fault *f, struct sim_fault_hold *h, double t_s, double phys);
 
 #endif

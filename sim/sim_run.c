@@ -41,6 +41,7 @@ int sim_run_init(struct sim_run *r, const struct sim_run_config *cfg, const stru
 	r->warming = cfg->warmup_s > 0.0;
 	r->warm_end_us = 0;
 	memset(r->glitch_done, 0, sizeof(r->glitch_done));
+	memset(r->fault_hold, 0, sizeof(r->fault_hold));
 	if (r->warming) {
 		struct sim_scenario warm;
 		double a;
@@ -171,7 +172,16 @@ static void send_message(struct sim_run *r, enum sim_msg m, int64_t t_us)
 		if (sim_esp_signal_msg((enum sim_sig)s) != m)
 			continue;
 		bool sat;
-		ev.raw[s] = sim_esp_quantise(r->esp, (enum sim_sig)s, ev.phys[s], &sat);
+		double v = ev.phys[s];
+		/* wrong sensors: the value changed before it is quantised */
+		for (int i = 0; i < r->cfg.faults.n; i++) {
+			const struct sim_fault *f = &r->cfg.faults.f[i];
+			if (f->signal == s && sim_fault_is_sensor(f) && sim_fault_active(f, t_s)) {
+				v = sim_fault_sensor_value(f, &r->fault_hold[i], t_s, v);
+				ev.faulted = true;
+			}
+		}
+		ev.raw[s] = sim_esp_quantise(r->esp, (enum sim_sig)s, v, &sat);
 		if (sat)
 			r->stats.saturated++;
 	}

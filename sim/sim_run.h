@@ -81,6 +81,7 @@ struct sim_run {
 	bool warming;                      /* still in the warm-up */
 	int64_t warm_end_us;
 	bool glitch_done[SIM_FAULTS_MAX];
+	struct sim_fault_hold fault_hold[SIM_FAULTS_MAX]; /* stuck sensors' values */
 	struct sim_sensors sensors;
 	struct sim_rng fault_rng;
 	uint8_t counter[SIM_MSG_N];
