@@ -9,6 +9,7 @@
 #include <linux/can/error.h>
 #include <string.h>
 
+#include "gripd/dbcuse.h"
 #include "logging.h"
 
 void daemon_init(struct daemon *d, const struct options *opt, struct daemon_slot *a,
@@ -101,6 +102,8 @@ int daemon_load(struct daemon *d, int idx)
 		log_ini_error(LOG_ERR, "configuration error: ", &ie, r);
 		return GRIPD_EXIT_CONFIG;
 	}
+	for (unsigned n = 0; dbcuse_warning(&s->service, &s->config, n, ie.msg, sizeof(ie.msg)) > 0; n++)
+		log_msg(LOG_WARNING, "%s", ie.msg);
 	log_msg(LOG_DEBUG, "loaded %s: input DBC %s (%u messages), output DBC %s (%u messages), "
 		"%d supervised messages, %d outputs", s->config.path, s->config.dbc_input,
 		s->dbc_in.n_messages, s->config.dbc_output, s->dbc_out.n_messages,

@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# gripd --check on the real cars' configurations with their input units
+# edited: a Unit= that contradicts the DBC's unit exits 3 naming the signal,
+# the DBC's unit and the configured one at the Unit= line; Unit= left out
+# reads the DBC's unit; [DBC] UnsafeSkipUnitCheck=yes passes with a warning;
+# an output DBC whose VALID bit has an offset of 1 exits 3. The unedited
+# files are the twins: they pass.
+# Usage: unit-check.sh GRIPD SOURCE_DIR SHARED_DATA_DIR
+set -u
+gripd=$1 src=$2 data=$3
+rav4_dbc=$data/toyota_rav4_2017/toyota_new_mc_pt_generated.dbc
+vw_dbc=$data/vw_mqb/vw_mqb.dbc
+out_dbc=$src/dbc/gripd.dbc
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+pass() { echo "pass: $*"; }
+
+# check NAME CONF IN_DBC [OUT_DBC]: run --check, stderr in $tmp/NAME.err, status in rc
+check() {
+	"$gripd" --check --config "$2" --dbc-input "$3" --dbc-output "${4:-$out_dbc}" 2>"$tmp/$1.err"
+	rc=$?
+}
+
+# refused NAME CONF IN_DBC LINE TEXT...: exit 3, the message at CONF:LINE holding every TEXT
+refused() {
+	local name=$1 conf=$2 dbc=$3 line=$4 t
+	shift 4
+	check "$name" "$conf" "$dbc"
+	[ "$rc" -eq 3 ] || { fail "$name: exit $rc, expected 3"; cat "$tmp/$name.err"; return; }
+	grep -q -- "$conf:$line: " "$tmp/$name.err" || { fail "$name: not at $conf:$line"; cat "$tmp/$name.err"; return; }
+	for t in "$@"; do
+		grep -qF -- "$t" "$tmp/$name.err" || { fail "$name: the message lacks '$t'"; cat "$tmp/$name.err"; return; }
+	done
+	pass "$name: exit 3 at line $line: $(cut -c1-160 "$tmp/$name.err")"
+}
+
+# good NAME CONF IN_DBC [OUT_DBC]: exit 0
+good() {
+	check "$@"
+	[ "$rc" -eq 0 ] || { fail "$1: exit $rc, expected 0"; cat "$tmp/$1.err"; return; }
+	pass "$1: exit 0"
+}
+
+# edit SRC DST SED...: DST = SRC edited, which must change it
+edit() {
+	local from=$1 to=$2
+	shift 2
+	sed "$@" "$from" >"$to"
+	cmp -s "$from" "$to" && fail "the edit of $from changed nothing: $*"
+}
+
+# line_of FILE SECTION KEY: the line of KEY= in [SECTION]
+line_of() { awk -v s="[$2]" -v k="$3=" '$0 == s { in_s = 1; next } /^\[/ { in_s = 0 } in_s && index($0, k) == 1 { print NR; exit }' "$1"; }
+
+rav4=$src/conf/toyota-rav4.conf
+vw=$src/conf/vw-mqb.conf
+
+good rav4 "$rav4" "$rav4_dbc"
+grep -q "WHEEL_SPEED_FL names a receiver that BU_ does not list" "$tmp/rav4.err" &&
+	pass "rav4: the receivers BU_ does not list are a warning" || fail "rav4: no warning about the receivers"
+good vw "$vw" "$vw_dbc"
+good sim "$src/conf/gripd-sim.conf" "$out_dbc"
+
+# RAV4 YAW_RATE is deg/s in its DBC
+edit "$rav4" "$tmp/rav4-yaw-rad.conf" '/^\[YawRate\]/,/^\[/s|^Unit=deg/s|Unit=rad/s|'
+refused rav4-yaw-rad "$tmp/rav4-yaw-rad.conf" "$rav4_dbc" "$(line_of "$tmp/rav4-yaw-rad.conf" YawRate Unit)" \
+	"YAW_RATE" "'deg/s'" "Unit=rad/s"
+# WHEEL_SPEED_FL is km/h
+edit "$rav4" "$tmp/rav4-ws-ms.conf" '/^\[WheelSpeedFL\]/,/^\[/s|^Unit=km/h|Unit=m/s|'
+refused rav4-ws-ms "$tmp/rav4-ws-ms.conf" "$rav4_dbc" "$(line_of "$tmp/rav4-ws-ms.conf" WheelSpeedFL Unit)" \
+	"WHEEL_SPEED_FL" "'km/h'" "Unit=m/s"
+# Unit= left out: the DBC's deg/s, not the SI unit
+edit "$rav4" "$tmp/rav4-yaw-none.conf" '/^\[YawRate\]/,/^\[/{/^Unit=/d}'
+good rav4-yaw-none "$tmp/rav4-yaw-none.conf" "$rav4_dbc"
+# VW's ESP_Gierrate is Unit_DegreOfArcPerSecon
+edit "$vw" "$tmp/vw-yaw-rad.conf" '/^\[YawRate\]/,/^\[/s|^Unit=deg/s|Unit=rad/s|'
+refused vw-yaw-rad "$tmp/vw-yaw-rad.conf" "$vw_dbc" "$(line_of "$tmp/vw-yaw-rad.conf" YawRate Unit)" \
+	"ESP_Gierrate" "'Unit_DegreOfArcPerSecon'" "Unit=rad/s"
+edit "$vw" "$tmp/vw-ay-ms2.conf" '/^\[AccelY\]/,/^\[/s|^Unit=g$|Unit=m/s^2|'
+refused vw-ay-ms2 "$tmp/vw-ay-ms2.conf" "$vw_dbc" "$(line_of "$tmp/vw-ay-ms2.conf" AccelY Unit)" \
+	"ESP_Querbeschleunigung" "'Unit_ForceOfGravi'" "Unit=m/s^2"
+# the deliberate bypass
+edit "$tmp/rav4-yaw-rad.conf" "$tmp/rav4-bypass.conf" 's|^\[DBC\]$|[DBC]\nUnsafeSkipUnitCheck=yes|'
+good rav4-bypass "$tmp/rav4-bypass.conf" "$rav4_dbc"
+grep -q "UnsafeSkipUnitCheck=yes: the inputs' Unit= are not checked" "$tmp/rav4-bypass.err" &&
+	pass "rav4-bypass: start-up warns of the bypass" || fail "rav4-bypass: no warning of the bypass"
+# an output DBC whose VALID bit has an offset of 1
+edit "$out_dbc" "$tmp/valid-offset.dbc" 's#GRIPD_SS_VALID : 12|1@1+ (1,0)#GRIPD_SS_VALID : 12|1@1+ (1,1)#'
+check valid-offset "$rav4" "$rav4_dbc" "$tmp/valid-offset.dbc"
+if [ "$rc" -eq 3 ] && grep -q "GRIPD_SS_VALID.*cannot carry both 0 and 1" "$tmp/valid-offset.err"; then
+	pass "valid-offset: exit 3"
+else
+	fail "valid-offset: exit $rc"; cat "$tmp/valid-offset.err"
+fi
+
+[ "$fails" -eq 0 ] && echo "unit_check: PASS" || echo "unit_check: $fails FAIL"
