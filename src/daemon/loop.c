@@ -2,7 +2,15 @@
  * a signalfd (SIGTERM/SIGINT stop, SIGHUP reloads, SIGUSR1 logs the
  * counters), a timerfd at the service's next deadline (input timeouts,
  * heartbeats while the trigger is lost) and a timerfd for the systemd
- * watchdog, which is fed from this same loop so that a stuck loop is seen. */
+ * watchdog, which is fed from this same loop so that a stuck loop is seen.
+ *
+ * The service's clock is CLOCK_BOOTTIME: monotonic like CLOCK_MONOTONIC (an
+ * NTP step does not move it) but counting a suspend, so that the inputs of
+ * before a suspend are as old as they are and the service sees the suspend
+ * as the gap it is (every input timed out, one heartbeat set, the filter
+ * restarting on fresh inputs), where CLOCK_MONOTONIC would resume as if no
+ * time had passed. canio's receive times are CLOCK_MONOTONIC: they are
+ * carried over by the two clocks' difference, read once per batch. */
 #include "daemon.h"
 
 #include <errno.h>
@@ -41,12 +49,18 @@ struct loop {
 	unsigned long long drop_events; /* reads that found new kernel drops */
 };
 
-static int64_t now_mono_us(void)
+static int64_t clock_us(clockid_t id)
 {
 	struct timespec ts;
 
-	clock_gettime(CLOCK_MONOTONIC, &ts);
+	clock_gettime(id, &ts);
 	return (int64_t)ts.tv_sec * 1000000 + (int64_t)(ts.tv_nsec / 1000);
+}
+
+/* The service's clock (see the top of the file). */
+static int64_t now_service_us(void)
+{
+	return clock_us(CLOCK_BOOTTIME);
 }
 
 static int epoll_add(int epfd, int fd, enum loop_source src)
@@ -156,7 +170,7 @@ static void send_out(struct loop *l, const struct service_out *o)
 	}
 }
 
-/* Arms the deadline timer at the service's next deadline (monotonic us). */
+/* Arms the deadline timer at the service's next deadline (CLOCK_BOOTTIME us). */
 static void arm_deadline(struct loop *l)
 {
 	int64_t due = service_next_deadline(&daemon_current(l->d)->service);
@@ -177,6 +191,8 @@ static void drain_can(struct loop *l, struct canio *c)
 	struct canio_rx rx;
 	int r, budget = 1000; /* let signals and timers in under a flood */
 	uint64_t dropped = c->stats.rx_dropped;
+	/* CLOCK_MONOTONIC to the service's clock: the time suspended so far */
+	int64_t suspended_us = now_service_us() - clock_us(CLOCK_MONOTONIC);
 
 	while (budget-- > 0) {
 		r = canio_recv(c, &rx);
@@ -190,7 +206,7 @@ static void drain_can(struct loop *l, struct canio *c)
 		}
 		if (c != &l->can[l->d->active].in && !rx.frame.error)
 			continue; /* the output socket only reports bus errors */
-		daemon_feed(l->d, &rx.frame, rx.t_mono_us, &l->o);
+		daemon_feed(l->d, &rx.frame, rx.t_mono_us + suspended_us, &l->o);
 		send_out(l, &l->o);
 	}
 	if (c->stats.rx_dropped != dropped) {
@@ -335,7 +351,7 @@ int loop_run(struct daemon *d)
 	signal(SIGPIPE, SIG_IGN);
 	l.sigfd = signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC);
 	l.epfd = epoll_create1(EPOLL_CLOEXEC);
-	l.deadline_fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+	l.deadline_fd = timerfd_create(CLOCK_BOOTTIME, TFD_NONBLOCK | TFD_CLOEXEC);
 	l.state_fd = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
 	if (l.sigfd < 0 || l.epfd < 0 || l.deadline_fd < 0 || l.state_fd < 0)
 		goto fail_errno;
@@ -399,7 +415,7 @@ int loop_run(struct daemon *d)
 			case SRC_DEADLINE:
 				if (read(l.deadline_fd, &ticks, sizeof(ticks)) < 0 && errno == EAGAIN)
 					break;
-				daemon_timer(d, now_mono_us(), &l.o);
+				daemon_timer(d, now_service_us(), &l.o);
 				send_out(&l, &l.o);
 				arm_deadline(&l);
 				break;
