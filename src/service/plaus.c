@@ -8,6 +8,10 @@
 
 #define YAW_LP_TAU_S 0.5    /* the yaw rate's low pass: "what it was half a second ago" */
 #define STEADY_SHARE 0.25   /* steady: the yaw rate within this share of its low pass */
+/* the transient allowance v dbeta/dt is capped: gripsim's fastest lane change
+ * (chicane80) needs up to about 2.5 m/s^2 of it, and a yaw rate that flips
+ * its sign at once must not pass for a transient */
+#define TRANSIENT_MAX_MPS2 3.0
 
 enum verdict { V_SKIP, V_PASS, V_FAIL };
 
@@ -160,7 +164,9 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 	 * yaw rate moved within the low pass's time */
 	if (moving && in->yaw_ok && in->ay_ok) {
 		e = fabs(in->ay_mps2 - v * r);
-		tol = c->ay_tol_mps2 + c->ay_rel_tol * fabs(v * r) + v * fabs(r - p->yaw_lp_rps);
+		tol = v * fabs(r - p->yaw_lp_rps);
+		tol = c->ay_tol_mps2 + c->ay_rel_tol * fabs(v * r) +
+		      (tol < TRANSIENT_MAX_MPS2 ? tol : TRANSIENT_MAX_MPS2);
 		ret[PLAUS_YAW_AY] = e > tol ? V_FAIL : V_PASS;
 	}
 	/* each wheel against the median, allowing half the track's yaw spread */

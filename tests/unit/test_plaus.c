@@ -1,0 +1,242 @@
+/* plaus_: each check trips on its own fault after TripTime, not on a consistent steady turn, and clears after ClearTime. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+
+#include "gripd/plaus.h"
+
+#define TRACK_M 1.56
+#define STEP_US 10000
+
+/* A steady left turn: v 20 m/s on a radius of 100 m, everything consistent. */
+static void steady_turn(struct plaus_input *in)
+{
+	double v = 20.0, r = v / 100.0;
+
+	memset(in, 0, sizeof(*in));
+	in->yaw_rate_rps = r;
+	in->ay_mps2 = v * r;
+	in->wheel_mps[0] = in->wheel_mps[2] = v - 0.5 * TRACK_M * r;
+	in->wheel_mps[1] = in->wheel_mps[3] = v + 0.5 * TRACK_M * r;
+	in->steer_wheel_rad = 0.5;
+	in->vg_mps = v;
+	in->beta_rad = 0.01;
+	in->steer_ok = in->yaw_ok = in->ax_ok = in->ay_ok = in->est_ok = true;
+	in->wheel_ok[0] = in->wheel_ok[1] = in->wheel_ok[2] = in->wheel_ok[3] = true;
+}
+
+/* Run n steps of in from *t; returns the bits of the last. */
+static uint32_t run(struct plaus *p, const struct plaus_input *in, int64_t *t, int n)
+{
+	uint32_t bits = 0;
+	int i;
+
+	for (i = 0; i < n; i++) {
+		bits = plaus_step(p, in, *t);
+		*t += STEP_US;
+	}
+	return bits;
+}
+
+static void init(struct plaus *p)
+{
+	struct plaus_config c;
+
+	plaus_config_defaults(&c);
+	assert_int_equal(plaus_init(p, &c, TRACK_M), 0);
+}
+
+static void test_clean_turn_never_trips(void **state)
+{
+	struct plaus p;
+	struct plaus_input in;
+	int64_t t = 0;
+
+	(void)state;
+	init(&p);
+	steady_turn(&in);
+	assert_int_equal(run(&p, &in, &t, 1000), 0);
+	assert_int_equal(p.n.trips[PLAUS_YAW_WHEELS] + p.n.trips[PLAUS_YAW_AY] + p.n.trips[PLAUS_WHEELS] +
+				 p.n.trips[PLAUS_STEER_SIGN] + p.n.trips[PLAUS_BOUNDS],
+			 0);
+}
+
+/* A fault applied from the steady turn: tripped only after TripTime (bounds
+ * at once), exactly its own bit among those listed, cleared ClearTime after
+ * the fault ends. */
+static void check_fault(void (*fault)(struct plaus_input *), uint32_t want, uint32_t allowed)
+{
+	struct plaus p;
+	struct plaus_input in, bad;
+	int64_t t = 0, trip_us = 300000, clear_us = 1000000;
+	int steps_trip = (int)(trip_us / STEP_US), steps_clear = (int)(clear_us / STEP_US);
+	uint32_t bits;
+
+	init(&p);
+	steady_turn(&in);
+	run(&p, &in, &t, 100);
+	bad = in;
+	fault(&bad);
+	if (want != (1u << PLAUS_BOUNDS)) {
+		bits = run(&p, &bad, &t, steps_trip); /* the failing run spans 0 .. trip - 1 step */
+		assert_int_equal(bits & want, 0);
+	}
+	bits = run(&p, &bad, &t, 2);
+	assert_true((bits & want) == want);
+	assert_int_equal(bits & ~(want | allowed), 0);
+	bits = run(&p, &in, &t, steps_clear);
+	assert_true((bits & want) == want); /* passing, but not yet for ClearTime */
+	bits = run(&p, &in, &t, 2);
+	assert_int_equal(bits, 0);
+}
+
+static void yaw_flipped(struct plaus_input *in) { in->yaw_rate_rps = -in->yaw_rate_rps; }
+static void ay_offset(struct plaus_input *in) { in->ay_mps2 += 3.0; }
+static void wheel_stuck_low(struct plaus_input *in) { in->wheel_mps[0] = 10.0; }
+static void steer_flipped(struct plaus_input *in) { in->steer_wheel_rad = -in->steer_wheel_rad; }
+static void beta_huge(struct plaus_input *in) { in->beta_rad = 0.4; }
+static void vg_off_wheels(struct plaus_input *in) { in->vg_mps = 40.0; }
+static void rear_right_fast(struct plaus_input *in) { in->wheel_mps[3] += 1.5; }
+
+static void test_yaw_flip(void **state)
+{
+	(void)state;
+	/* the steering sign waits for the turn to be steady again (the yaw rate's low pass) */
+	check_fault(yaw_flipped, (1u << PLAUS_YAW_WHEELS) | (1u << PLAUS_YAW_AY), 1u << PLAUS_STEER_SIGN);
+}
+
+static void test_ay_offset(void **state)
+{
+	(void)state;
+	check_fault(ay_offset, 1u << PLAUS_YAW_AY, 0);
+}
+
+static void test_wheel_stuck(void **state)
+{
+	(void)state;
+	check_fault(wheel_stuck_low, 1u << PLAUS_WHEELS, 1u << PLAUS_BOUNDS);
+}
+
+static void test_rear_wheel_difference(void **state)
+{
+	(void)state;
+	/* 1.5 m/s on one rear wheel: 0.96 rad/s of wheel yaw rate more, within the wheel check's tolerance */
+	check_fault(rear_right_fast, 1u << PLAUS_YAW_WHEELS, 0);
+}
+
+static void test_steer_flip(void **state)
+{
+	(void)state;
+	check_fault(steer_flipped, 1u << PLAUS_STEER_SIGN, 0);
+}
+
+static void test_bounds_at_once(void **state)
+{
+	(void)state;
+	check_fault(beta_huge, 1u << PLAUS_BOUNDS, 0);
+	check_fault(vg_off_wheels, 1u << PLAUS_BOUNDS, 0);
+}
+
+/* Noise that fails now and then, each failing run shorter than TripTime, never trips. */
+static void test_flicker_does_not_trip(void **state)
+{
+	struct plaus p;
+	struct plaus_input in, bad;
+	int64_t t = 0;
+	int i;
+
+	(void)state;
+	init(&p);
+	steady_turn(&in);
+	bad = in;
+	yaw_flipped(&bad);
+	for (i = 0; i < 100; i++) {
+		assert_int_equal(run(&p, &bad, &t, 25), 0); /* 250 ms failing */
+		assert_int_equal(run(&p, &in, &t, 1), 0);
+	}
+	assert_true(p.n.failed_steps[PLAUS_YAW_AY] >= 2500);
+	assert_int_equal(p.n.trips[PLAUS_YAW_AY], 0);
+}
+
+/* Not meaningful, not judged: standstill, hard braking (wheel slip), inputs not usable. */
+static void test_skipped(void **state)
+{
+	struct plaus p;
+	struct plaus_input in;
+	int64_t t = 0;
+	int w;
+
+	(void)state;
+	init(&p);
+	steady_turn(&in);
+	for (w = 0; w < 4; w++)
+		in.wheel_mps[w] = 2.0; /* below MinSpeed: a flipped yaw rate means nothing here */
+	in.yaw_rate_rps = -0.2;
+	in.est_ok = false;
+	assert_int_equal(run(&p, &in, &t, 200), 0);
+	steady_turn(&in);
+	in.ax_mps2 = -6.0; /* braking: the wheels slip, wheel checks skipped */
+	in.wheel_mps[2] = 10.0;
+	in.wheel_mps[3] = 10.0;
+	in.vg_mps = 20.0;
+	assert_int_equal(run(&p, &in, &t, 200) & ((1u << PLAUS_YAW_WHEELS) | (1u << PLAUS_WHEELS) |
+						 (1u << PLAUS_BOUNDS)), 0);
+	steady_turn(&in);
+	in.yaw_ok = false;
+	in.yaw_rate_rps = NAN;
+	assert_int_equal(run(&p, &in, &t, 200), 0);
+}
+
+static void test_config(void **state)
+{
+	struct plaus_config c;
+	struct plaus p;
+	const char *f = NULL;
+
+	(void)state;
+	plaus_config_defaults(&c);
+	assert_int_equal(plaus_config_validate(&c, &f), 0);
+	c.beta_max_rad = NAN;
+	assert_int_equal(plaus_config_validate(&c, &f), -EINVAL);
+	assert_string_equal(f, "BetaMax");
+	plaus_config_defaults(&c);
+	c.trip_us = -1;
+	assert_int_equal(plaus_config_validate(&c, &f), -EINVAL);
+	assert_string_equal(f, "TripTime");
+	plaus_config_defaults(&c);
+	assert_int_equal(plaus_init(&p, &c, 0.0), -EINVAL);
+	c.enabled = false;
+	assert_int_equal(plaus_init(&p, &c, TRACK_M), 0);
+	{
+		struct plaus_input in;
+		int64_t t = 0;
+
+		steady_turn(&in);
+		yaw_flipped(&in);
+		assert_int_equal(run(&p, &in, &t, 200), 0);
+	}
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_clean_turn_never_trips),
+		cmocka_unit_test(test_yaw_flip),
+		cmocka_unit_test(test_ay_offset),
+		cmocka_unit_test(test_wheel_stuck),
+		cmocka_unit_test(test_rear_wheel_difference),
+		cmocka_unit_test(test_steer_flip),
+		cmocka_unit_test(test_bounds_at_once),
+		cmocka_unit_test(test_flicker_does_not_trip),
+		cmocka_unit_test(test_skipped),
+		cmocka_unit_test(test_config),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
