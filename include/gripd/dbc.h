@@ -175,8 +175,8 @@ struct dbc_error {
 /* Parse a whole DBC text (len bytes, no NUL needed). name labels errors (may
  * be NULL). On success returns 0 with *db filled; on failure a negative errno
  * (-EINVAL syntax or meaning, -ENOSPC a table maximum, -ENOMEM) with *ret_err
- * (if not NULL) filled, and *db emptied. struct dbc is about 512 KiB: give it
- * static storage or allocate it at start-up. The parser allocates about 40 KiB
+ * (if not NULL) filled, and *db emptied. struct dbc is about 570 KiB: give it
+ * static storage or allocate it at start-up. The parser allocates about 80 KiB
  * of scratch state for the duration of the call (start-up only) and reads
  * numbers with strtod, so LC_NUMERIC must be "C" (the default). Signals may
  * overlap (real files have such signals); references to undefined messages
