@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # gripd's accuracy evaluation (issue 5): every gripsim scenario through gripd's
 # offline mode with the nominal parameters (tests/accuracy/nominal.conf),
-# decoded and compared with the truth; writes docs/accuracy/report.md and the
-# PNG figures, with the robustness sweep (double and float builds) and the
-# model-option study.  Installs what is missing (as root).
+# decoded and compared with the truth; writes docs/accuracy/report.md (its
+# first screen: the headline figures against the paper's Table I and the
+# targets) and one figure per scenario (docs/accuracy/<scenario>.png and
+# .svg), with the robustness sweep (double and float builds) and the
+# model-option study.  Nothing in the report is written by hand: run this
+# again after a change of the core.  Installs what is missing (as root).
 # Usage: scripts/evaluate.sh [--baseline] [build-dir]
 #   --baseline   regenerate tests/accuracy/baseline-{double,float}.txt and
 #                targets-{double,float}.txt instead

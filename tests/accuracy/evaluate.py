@@ -415,47 +415,141 @@ def scenario_md(scenario, m, plots_rel):
         L.append("| %s | %s | %s |" % (name, fig, verdict(ok)))
     L.append("")
     if plots_rel:
-        L.append(" ".join("![%s %s](%s/%s-%s.png)" % (scenario, q, plots_rel, scenario, q)
-                          for q in QUANTS))
+        L.append("[![%s: β, μ and the four lateral forces, estimate against truth](%s/%s.png)]"
+                 "(%s/%s.svg)" % (scenario, plots_rel, scenario, plots_rel, scenario))
         L.append("")
     return L
+
+
+def progress(what):
+    """A progress line on a terminal (the report takes minutes), nothing otherwise."""
+    if sys.stderr.isatty():
+        sys.stderr.write("evaluate: %s\n" % what)
 
 
 def sec(x):
     return "never" if x is None else "%.2f s" % x
 
 
+# One figure per scenario, like the paper's figures 4-9 in one: beta and mu
+# on top, the four lateral forces below (front left, front right / rear
+# left, rear right as the car is seen from above).
+PANELS = ["beta", "mu", "fy11", "fy12", "fy21", "fy22"]
+PANEL_LABEL = {"beta": "sideslip angle β (deg)", "mu": "friction coefficient μ",
+               "fy11": "lateral force Fy11, front left (N)",
+               "fy12": "lateral force Fy12, front right (N)",
+               "fy21": "lateral force Fy21, rear left (N)",
+               "fy22": "lateral force Fy22, rear right (N)"}
+C_TRUTH, C_EST, C_BAND = "#d62728", "#1f4fb4", "#c6d9f1"
+C_OBS, C_INVALID = "#dff0d8", "#9e9e9e"
+SVG_ROWS = 1000
+
+
+def y_range(d, q):
+    """The panel's y range: the truth and the estimate, and the ±2σ band
+    after the first second as far as the curves' span beyond them (the
+    start's band is the initial covariance and would flatten every curve);
+    mu: its whole band, never less than 0..1.4, so that nothing is clipped."""
+    tr, est, sd = d[q + "_true"], d[q + "_est"], d[q + "_sd"]
+    if q == "mu":
+        hi = max([1.4] + tr + [e + 2 * s for e, s in zip(est, sd)])
+        lo = min([0.0] + tr + [e - 2 * s for e, s in zip(est, sd)])
+        return lo, hi + 0.04 * (hi - lo)
+    lo, hi = min(tr + est), max(tr + est)
+    span = max(hi - lo, 0.2 if q == "beta" else 200.0)
+    late = [(e - 2 * s, e + 2 * s) for t, e, s in zip(d["t"], est, sd) if t >= SKIP_S]
+    if late:
+        lo = min(lo, max(min(a for a, _ in late), lo - span))
+        hi = max(hi, min(max(b for _, b in late), hi + span))
+    pad = 0.06 * (hi - lo)
+    return lo - pad, hi + pad
+
+
+def runs(t, flags):
+    """[(t0, t1)] of the stretches where flags holds, each sample counting
+    for the time to the next one."""
+    out = []
+    start = None
+    for i, f in enumerate(flags):
+        if f and start is None:
+            start = t[i]
+        if start is not None and (not f or i == len(flags) - 1):
+            out.append((start, t[i] if not f else t[-1]))
+            start = None
+    return out
+
+
 def plot(d, scenario, outdir, work):
-    """gnuplot: estimate (blue) and its +-2 sd band against the truth (red)."""
-    dat = os.path.join(work, scenario + ".dat")
-    with open(dat, "w") as f:
-        for i in range(len(d["t"])):
-            f.write(" ".join("%.6g" % v for v in
-                             [d["t"][i]] + sum([[d[q + "_true"][i], d[q + "_est"][i],
-                                                 d[q + "_sd"][i]] for q in QUANTS], [])
-                             + [d["obs"][i]]) + "\n")
-    title = {"beta": "Sideslip angle β (deg)", "mu": "Friction coefficient μ"}
-    gp = ["set terminal png size 800,500 font 'DejaVuSans,9'",
-          "set grid", "set key top right opaque", "set xlabel 'time (s)'"]
-    for j, q in enumerate(QUANTS):
+    """gnuplot: <scenario>.png and .svg, six panels; in each the estimate
+    (blue) and its ±2σ band against the truth (red), shaded green where gripd
+    declares μ observable and grey where its output is not VALID.  The band
+    and the shading lie under the grid and the legend."""
+    n = len(d["t"])
+    dat = {"png": os.path.join(work, scenario + ".dat"),
+           "svg": os.path.join(work, scenario + "-svg.dat")}
+    # the SVG gets at most SVG_ROWS samples (about two per pixel of a panel),
+    # so that it stays small enough to commit; the PNG gets every sample
+    step = {"png": 1, "svg": max(1, -(-n // SVG_ROWS))}
+    for ext, path in dat.items():
+        with open(path, "w") as f:
+            for i in sorted(set(range(0, n, step[ext])) | ({n - 1} if n else set())):
+                row = [d["t"][i]]
+                for q in PANELS:
+                    row += [d[q + "_true"][i], d[q + "_est"][i], d[q + "_sd"][i]]
+                f.write(" ".join("%.6g" % v for v in row + [d["obs"][i], d["valid"][i]]) + "\n")
+    t_end = d["t"][-1] if d["t"] else 1.0
+    tobs = "μ declared observable" + ("" if any(d["obs"]) else ": never")
+    tinv = "output not VALID" + ("" if not all(d["valid"]) else ": never")
+    body = ["unset object", "set multiplot title \"%s: gripd offline (nominal parameters) against gripsim's "
+            "truth\" font ',12'" % scenario,
+            # the legend, once for all panels: a plot of nothing across the top
+            "unset border", "unset tics", "unset xlabel", "unset ylabel", "unset grid",
+            "set xrange [0:1]", "set yrange [0:1]",
+            "set lmargin at screen 0.03", "set rmargin at screen 0.97",
+            "set tmargin at screen 0.945", "set bmargin at screen 0.905",
+            "set key center center horizontal maxcols 5 maxrows 1 Left reverse box samplen 2 "
+            "width -3 font ',10'",
+            "plot NaN w filledcurves fc rgb '%s' fs solid 1.0 noborder t '%s', "
+            "NaN w filledcurves fc rgb '%s' fs transparent solid 0.45 noborder t '%s', "
+            "NaN w filledcurves fc rgb '%s' fs solid 1.0 noborder t 'estimate ± 2σ', "
+            "NaN w l lw 2 lc rgb '%s' t 'truth', NaN w l lw 1.3 lc rgb '%s' t 'estimate'"
+            % (C_OBS, tobs, C_INVALID, tinv, C_BAND, C_TRUTH, C_EST),
+            "unset key", "set border", "set tics front"]
+    # the shading: rectangles behind everything, the same in every panel
+    k = 0
+    for flags, colour, fill in ((d["obs"], C_OBS, "solid 1.0"),
+                                ([not v for v in d["valid"]], C_INVALID, "transparent solid 0.45")):
+        for t0, t1 in runs(d["t"], flags):
+            k += 1
+            body.append("set object %d rect from %g, graph 0 to %g, graph 1 behind "
+                        "fc rgb '%s' fs %s noborder" % (k, t0, t1, colour, fill))
+    body += [
+            "set grid front lc rgb '#9a9a9a' lw 0.6 dt 3", "set xrange [0:%g]" % t_end]
+    for j, q in enumerate(PANELS):
+        lo, hi = y_range(d, q)
         c = 2 + 3 * j
-        ylabel = title.get(q, "Lateral force Fy%s (N)" % q[2:])
-        # y range from the truth and the estimate: the start's wide band
-        # (the initial covariance) would otherwise flatten every curve
-        vals = d[q + "_true"] + d[q + "_est"]
-        lo, hi = min(vals), max(vals)
-        pad = 0.15 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1.0)
-        if q == "mu":
-            lo, hi, pad = 0.0, max(1.4, hi), 0.05  # mu's whole range (0.1 .. 1.3)
-        gp += ["set yrange [%g:%g]" % (lo - pad, hi + pad),
-               "set output '%s'" % os.path.join(outdir, "%s-%s.png" % (scenario, q)),
-               "set title '%s: %s'" % (scenario, ylabel.replace("'", "")),
-               "set ylabel '%s'" % ylabel,
-               "plot '%s' u 1:($%d-2*$%d):($%d+2*$%d) w filledcurves "
-               "fc rgb '#c8daf0' fs solid 1.0 noborder t 'estimate ± 2σ', "
-               "'' u 1:%d w l lw 2 lc rgb '#d62728' t 'truth', "
-               "'' u 1:%d w l lw 1.5 lc rgb '#1f4fb4' t 'estimated'"
-               % (dat, c + 1, c + 2, c + 1, c + 2, c, c + 1)]
+        row, col = divmod(j, 2)
+        left = 0.07 + 0.5 * col
+        top = 0.865 - 0.29 * row
+        body += ["set lmargin at screen %.3f" % left, "set rmargin at screen %.3f" % (left + 0.415),
+                 "set tmargin at screen %.3f" % top, "set bmargin at screen %.3f" % (top - 0.225),
+                 "set yrange [%g:%g]" % (lo, hi), "set ylabel '%s'" % PANEL_LABEL[q],
+                 "set xlabel '%s'" % ("time (s)" if row == 2 else "")]
+        body.append(
+            "plot '{{dat}}' u 1:(${e}-2*${s}):(${e}+2*${s}) w filledcurves "
+            "fc rgb '{cband}' fs transparent solid 0.8 noborder notitle, "
+            "'' u 1:{tr} w l lw 2 lc rgb '{ctr}' notitle, "
+            "'' u 1:{e} w l lw 1.3 lc rgb '{cest}' notitle".format(
+                e=c + 1, s=c + 2, tr=c, cband=C_BAND, ctr=C_TRUTH, cest=C_EST))
+    body.append("unset multiplot")
+    gp = []
+    for term, ext in (("pngcairo size 1400,1000 font 'DejaVu Sans,10'", "png"),
+                      ("svg size 1400,1000 dynamic font 'DejaVu Sans,10' background '#ffffff'",
+                       "svg")):
+        gp += ["set terminal " + term,
+               "set output '%s'" % os.path.join(outdir, "%s.%s" % (scenario, ext))]
+        gp += [line.replace("{dat}", dat[ext]) for line in body]
+        gp.append("set output")
     script = os.path.join(work, scenario + ".gp")
     with open(script, "w") as f:
         f.write("\n".join(gp) + "\n")
@@ -664,23 +758,46 @@ def mode_baseline(args, work, write):
     return 0
 
 
+def verdict_short(ok):
+    return {True: "met", False: "**missed**"}.get(ok, "reached, **not held**")
+
+
+def headline_md(allm, scenarios):
+    """The report's first screen: chicane60 against Table I and the targets,
+    then one line per scenario with its targets and its figure."""
+    m = allm["chicane60"]
+    L = ["| chicane60, RMSE after 1 s | gripd | paper (Table I) | target | |",
+         "| --- | --- | --- | --- | --- |"]
+    lim = {"beta": T_BETA_RMSE_DEG, "mu": T_MU_RMSE, **{"fy" + w: T_FY_RMSE_N for w in WHEELS}}
+    for q in QUANTS:
+        name = {"beta": "β (deg)", "mu": "μ"}.get(q, "Fy%s (N)" % q[2:])
+        L.append("| %s | %s | %s | ≤ %g | %s |" % (
+            name, fmt(m[q + "_rmse"], q), fmt(PAPER[q], q), lim[q],
+            verdict_short(m[q + "_rmse"] <= lim[q])))
+    L.append("| μ from the start of steering (t = %s) | %s | %s (its run starts with the "
+             "manoeuvre) | | |" % (sec(m["t_excite"]), fmt(m["mu_rmse_exc"], "mu"),
+                                    fmt(PAPER["mu"], "mu")))
+    L += ["", "| scenario | β RMSE (deg) | Fy RMSE, mean of the four (N) | μ RMSE from the "
+          "start of steering | μ declared observable | targets met | figure |",
+          "| --- | --- | --- | --- | --- | --- | --- |"]
+    for s in scenarios:
+        m = allm[s]
+        t = targets(s, m)
+        met = sum(1 for _, _, ok in t if ok is True)
+        missed = [name for name, _, ok in t if ok is not True]
+        L.append("| %s | %s | %.0f | %s | %.0f %% | %d of %d%s | [PNG](%s.png), [SVG](%s.svg) |" % (
+            s, fmt(m["beta_rmse"], "beta"), sum(m["fy%s_rmse" % w] for w in WHEELS) / 4,
+            fmt(m["mu_rmse_exc"], "mu"), 100 * m["obs_share"], met, len(t),
+            "; missed: " + ", ".join(missed) if missed else "", s, s))
+    return L
+
+
 def mode_report(args, work):
     os.makedirs(args.outdir, exist_ok=True)
-    L = ["# gripd accuracy report", "",
-         "Generated by `scripts/evaluate.sh` (tests/accuracy/evaluate.py): every gripsim "
-         "scenario (seed %d) is written as a candump log, run through `gripd --input` "
-         "(offline mode, the daemon's own path: DBC decode, E2E checks, supervision, "
-         "observer, DBC encode), and the estimate frames are decoded with cantools and "
-         "aligned with gripsim's truth CSV by time stamp. The observer runs with the "
-         "nominal parameters of docs/sim.md (`tests/accuracy/nominal.conf`), "
-         "not the truth's, and the core's default tuning. Build: %s." % (
-             args.seed, args.build_note), "",
-         "Figures: β in degrees, forces in newtons, μ unitless; \"after 1 s\" leaves out "
-         "the first second of the run (the filter's start). NIS is unquantised (gripd's "
-         "`--dump-estimates`); the frames carry it in steps of 0.1.", ""]
     allm = {}
     summary = []
-    for s in args.scenarios:
+    for i, s in enumerate(args.scenarios):
+        progress("scenario %s (%d of %d)" % (s, i + 1, len(args.scenarios)))
         d = estimate(args, s, work, {})
         m = metrics(d, s)
         allm[s] = m
@@ -688,10 +805,31 @@ def mode_report(args, work):
             plot(d, s, args.outdir, work)
         for name, fig, ok in targets(s, m):
             summary.append("| %s | %s | %s | %s |" % (s, name, fig, verdict(ok)))
+    L = ["# gripd accuracy report", "",
+         "gripd offline on every gripsim scenario against the simulator's truth, with the "
+         "nominal parameters a user would configure (not the truth's). Generated by "
+         "`scripts/evaluate.sh`; build: %s. First the paper's manoeuvre (chicane60) against "
+         "its Table I and against issue 5's targets, then every scenario in one line; the "
+         "details, the robustness sweep and the option study follow." % args.build_note, ""]
     if "chicane60" in allm:
-        L += ["## The paper's chicane against Table I", ""]
-        L += chicane_table(allm["chicane60"], "chicane60")
-        L += ["", "The paper's run starts with the manoeuvre; gripsim's chicane starts with "
+        L += headline_md(allm, args.scenarios) + [""]
+    L += ["## How the figures are made", "",
+         "Generated by `scripts/evaluate.sh` (tests/accuracy/evaluate.py): every gripsim "
+         "scenario (seed %d) is written as a candump log, run through `gripd --input` "
+         "(offline mode, the daemon's own path: DBC decode, E2E checks, supervision, "
+         "observer, DBC encode), and the estimate frames are decoded with cantools and "
+         "aligned with gripsim's truth CSV by time stamp. The observer runs with the "
+         "nominal parameters of docs/sim.md (`tests/accuracy/nominal.conf`), "
+         "not the truth's, and the core's default tuning." % args.seed, "",
+         "Figures: β in degrees, forces in newtons, μ unitless; \"after 1 s\" leaves out "
+         "the first second of the run (the filter's start). NIS is unquantised (gripd's "
+         "`--dump-estimates`); the frames carry it in steps of 0.1. Each scenario has one "
+         "figure (PNG, and SVG to zoom into), like the paper's figures 4 to 9 in one: the "
+         "estimate (blue) with its ±2σ band against the truth (red), shaded green where "
+         "gripd declares μ observable and grey where its output is not VALID.", ""]
+    if "chicane60" in allm:
+        L += ["## The paper's chicane", "",
+              "The paper's run starts with the manoeuvre; gripsim's chicane starts with "
               "%.1f s of straight driving (the 60 m run-up and the entry lane), "
               "during which μ is unobservable "
               "and stays at its prior (0.8 against the true 1.0). μ RMSE from the start of "
@@ -703,6 +841,7 @@ def mode_report(args, work):
         with open(args.closing) as f:
             L += [f.read().rstrip(), ""]
     if args.sweep and "chicane60" in args.scenarios:
+        progress("robustness sweep")
         L += ["## Robustness sweep on chicane60", "",
               "RMSE after 1 s; μ also from the start of lateral excitation (μ exc).", "",
               "| variant | β (deg) | Fy11 (N) | Fy12 (N) | Fy21 (N) | Fy22 (N) | μ | μ exc |",
@@ -718,6 +857,7 @@ def mode_report(args, work):
               "RMSE after 1 s, smallest and largest over the seeds." % (args.seeds, args.seed),
               "", "| figure | min | max |", "| --- | --- | --- |"]
         ms = []
+        progress("chicane60 over %d seeds" % args.seeds)
         for seed in range(1, args.seeds + 1):
             w = os.path.join(work, "seed%d" % seed)
             os.makedirs(w, exist_ok=True)
@@ -744,6 +884,7 @@ def mode_report(args, work):
         L.append("| variant | " + " | ".join(scen) + " |")
         L.append("| --- |" + " --- |" * len(scen))
         for i, (name, ov) in enumerate(option_variants()):
+            progress("model option %d of %d" % (i + 1, len(option_variants())))
             cells = []
             for s in scen:
                 d = estimate(args, s, work, ov, tag="opt%d" % i)

@@ -98,6 +98,43 @@ class TestEvaluate(unittest.TestCase):
             self.assertIn("[Tuning]\nSigmaAlpha=1e-3\n", text)
             self.assertNotIn("Mass=1550", text)
 
+    def test_shading_runs(self):
+        t = [0.0, 1.0, 2.0, 3.0, 4.0]
+        self.assertEqual(E.runs(t, [0, 1, 1, 0, 1]), [(1.0, 3.0), (4.0, 4.0)])
+        self.assertEqual(E.runs(t, [1, 1, 1, 1, 1]), [(0.0, 4.0)])
+        self.assertEqual(E.runs(t, [0] * 5), [])
+
+    def test_mu_axis_holds_the_whole_band(self):
+        n = 300
+        d = {"t": [i * 0.01 for i in range(n)], "mu_true": [1.0] * n,
+             "mu_est": [1.2] * n, "mu_sd": [0.15] * n}
+        lo, hi = E.y_range(d, "mu")
+        self.assertLessEqual(lo, 0.0)
+        self.assertGreaterEqual(hi, 1.5)  # 1.2 + 2 x 0.15, not clipped at 1.4
+        d["mu_est"], d["mu_sd"] = [0.2] * n, [0.2] * n
+        self.assertLessEqual(E.y_range(d, "mu")[0], -0.2)
+
+    def test_force_axis_follows_the_curves_not_the_start(self):
+        n = 300
+        d = {"t": [i * 0.01 for i in range(n)], "fy11_true": [1000.0] * n,
+             "fy11_est": [1000.0] * n, "fy11_sd": [5000.0] * 100 + [50.0] * 200}
+        lo, hi = E.y_range(d, "fy11")
+        self.assertGreater(lo, 0.0)      # the start's wide band does not set the range
+        self.assertLess(hi, 2000.0)
+        self.assertLessEqual(lo, 900.0)  # the band after 1 s does
+        self.assertGreaterEqual(hi, 1100.0)
+
+    def test_headline_against_table_one_and_targets(self):
+        m = {q + "_rmse": 0.0 for q in E.QUANTS}
+        m.update({"beta_rmse": 0.1, "fy11_rmse": 300.0, "mu_rmse": 0.05, "mu_rmse_exc": 0.04,
+                  "t_excite": 4.4, "obs_share": 0.5, "nonfinite": 0, "beta_max_all": 0.2,
+                  "mu_first": 1.0, "mu_settle": 1.0})
+        text = "\n".join(E.headline_md({"chicane60": m}, ["chicane60"]))
+        self.assertIn("| β (deg) | 0.100 | 0.961 | ≤ 0.3 | met |", text)
+        self.assertIn("| Fy11 (N) | 300 | 295 | ≤ 250 | **missed** |", text)
+        self.assertIn("| μ | 0.050 | 0.070 | ≤ 0.07 | met |", text)
+        self.assertIn("| chicane60 | 0.100 | 75 | 0.040 | 50 % | 8 of 9; missed: Fy11 RMSE", text)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
