@@ -76,6 +76,18 @@ static void expect_error(const char *text, const char *want)
 	remove(path);
 }
 
+/* The file text with the first find replaced by replace (of the same length). */
+static void expect_error_replacing(const char *file, const char *find, const char *replace, const char *want)
+{
+	char text[9000];
+	snprintf(text, sizeof(text), "%s", file);
+	char *p = strstr(text, find);
+	assert_non_null(p);
+	assert_int_equal(strlen(find), strlen(replace));
+	memcpy(p, replace, strlen(replace));
+	expect_error(text, want);
+}
+
 static void test_bad_files(void **state)
 {
 	(void)state;
@@ -91,24 +103,13 @@ static void test_bad_files(void **state)
 	snprintf(text, sizeof(text), "%s\n[Vehicle]\nMasss=1500\n", buf);
 	expect_error(text, "unknown key 'Masss' in [Vehicle]");
 	expect_error("[Vehicle]\nMass=1500\n", "missing key 'YawInertia'"); /* a key missing */
-	snprintf(text, sizeof(text), "%s", buf);
-	char *p = strstr(text, "Mass=1500");
-	assert_non_null(p);
-	memcpy(p, "Mass=-150", 9);
-	expect_error(text, ":2: key 'Mass' in [Vehicle]");
+	expect_error_replacing(buf, "Mass=1500", "Mass=-150", ":2: key 'Mass' in [Vehicle]");
 	/* Drive= takes gripd.conf's words; AWDFrontShare= only with awd */
-	snprintf(text, sizeof(text), "%s", buf);
-	p = strstr(text, "Drive=fwd");
-	assert_non_null(p);
-	memcpy(p, "Drive=4x4", 9);
-	expect_error(text, "key 'Drive' in [Vehicle]: expected fwd, rwd or awd, got '4x4'");
+	expect_error_replacing(buf, "Drive=fwd", "Drive=4x4",
+			       "key 'Drive' in [Vehicle]: expected fwd, rwd or awd, got '4x4'");
 	snprintf(text, sizeof(text), "%s\n[Vehicle]\nAWDFrontShare=0.4\n", buf);
 	expect_error(text, "key 'AWDFrontShare' in [Vehicle]: only with Drive=awd");
-	snprintf(text, sizeof(text), "%s", buf);
-	p = strstr(text, "LoadLag=80ms");
-	assert_non_null(p);
-	memcpy(p, "LoadLag=80kg", 12);
-	expect_error(text, "key 'LoadLag' in [Vehicle]: expected a time span");
+	expect_error_replacing(buf, "LoadLag=80ms", "LoadLag=80kg", "key 'LoadLag' in [Vehicle]: expected a time span");
 }
 
 static void test_awd_and_time_span(void **state)
