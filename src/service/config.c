@@ -1130,21 +1130,20 @@ static int read_tuning(struct reader *r)
 
 /* --- [Plausibility] and [Consistency] ---------------------------------------------- */
 
-#define PF(k, f, lo, hi) { k, offsetof(struct plaus_config, f), F_REAL, lo, hi }
 static const struct field plaus_fields[] = {
-	PF("MinSpeed", min_speed_mps, 0.1, 50.0),
-	PF("AccelMax", ax_max_mps2, 0.1, 40.0),
-	PF("YawRateTolerance", yaw_tol_rps, 0.0, 10.0),
-	PF("YawRateRelTolerance", yaw_rel_tol, 0.0, 10.0),
-	PF("WheelRadiusTolerance", radius_tol, 0.0, 1.0),
-	PF("AccelYTolerance", ay_tol_mps2, 0.0, 40.0),
-	PF("AccelYRelTolerance", ay_rel_tol, 0.0, 10.0),
-	PF("WheelSpeedTolerance", wheel_tol_mps, 0.0, 100.0),
-	PF("WheelSpeedRelTolerance", wheel_rel_tol, 0.0, 10.0),
-	PF("SteerSignMinAngle", steer_min_rad, 0.0, 20.0),
-	PF("SteerSignMinYawRate", yaw_min_rps, 0.0, 10.0),
-	PF("BetaMax", beta_max_rad, 0.001, 1.6),
-	PF("VgMax", vg_max_mps, 1.0, 200.0),
+	{ "MinSpeed", offsetof(struct plaus_config, min_speed_mps), F_REAL, 0.1, 50.0 },
+	{ "AccelMax", offsetof(struct plaus_config, ax_max_mps2), F_REAL, 0.1, 40.0 },
+	{ "YawRateTolerance", offsetof(struct plaus_config, yaw_tol_rps), F_REAL, 0.0, 10.0 },
+	{ "YawRateRelTolerance", offsetof(struct plaus_config, yaw_rel_tol), F_REAL, 0.0, 10.0 },
+	{ "WheelRadiusTolerance", offsetof(struct plaus_config, radius_tol), F_REAL, 0.0, 1.0 },
+	{ "AccelYTolerance", offsetof(struct plaus_config, ay_tol_mps2), F_REAL, 0.0, 40.0 },
+	{ "AccelYRelTolerance", offsetof(struct plaus_config, ay_rel_tol), F_REAL, 0.0, 10.0 },
+	{ "WheelSpeedTolerance", offsetof(struct plaus_config, wheel_tol_mps), F_REAL, 0.0, 100.0 },
+	{ "WheelSpeedRelTolerance", offsetof(struct plaus_config, wheel_rel_tol), F_REAL, 0.0, 10.0 },
+	{ "SteerSignMinAngle", offsetof(struct plaus_config, steer_min_rad), F_REAL, 0.0, 20.0 },
+	{ "SteerSignMinYawRate", offsetof(struct plaus_config, yaw_min_rps), F_REAL, 0.0, 10.0 },
+	{ "BetaMax", offsetof(struct plaus_config, beta_max_rad), F_REAL, 0.001, 1.6 },
+	{ "VgMax", offsetof(struct plaus_config, vg_max_mps), F_REAL, 1.0, 200.0 },
 };
 
 /* A double key into a struct of doubles (read_field writes gd_real). */
