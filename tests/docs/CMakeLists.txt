@@ -53,6 +53,25 @@ set_tests_properties(docs_conf_values PROPERTIES PASS_REGULAR_EXPRESSION "conf-d
 set_tests_properties(docs_conf_values_catches_disagreement PROPERTIES PASS_REGULAR_EXPRESSION
   "does not list the unit 'm/s2'[^\n]*\n.*lists the unit 'furlong', which the parser refuses")
 
+# --- the demo's explanations: each verdict on its own input; the twin has the
+# NIS verdict's comparison turned round ---------------------------------------------
+set(demo_awk ${PROJECT_SOURCE_DIR}/scripts/demo-explain.awk)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${demo_awk})
+file(READ ${demo_awk} demo_awk_text)
+string(REPLACE "if (nis < lo) {" "if (nis > lo) {" demo_awk_broken "${demo_awk_text}")
+if(demo_awk_broken STREQUAL demo_awk_text)
+  message(FATAL_ERROR "tests/docs: scripts/demo-explain.awk's NIS verdict is not as this test's twin expects")
+endif()
+file(WRITE ${docs_work}/broken-demo-explain.awk "${demo_awk_broken}")
+add_test(NAME docs_demo_explain COMMAND ${docs_dir}/demo-explain-check.sh ${demo_awk})
+add_test(NAME docs_demo_explain_catches_wrong_verdict
+  COMMAND ${docs_dir}/demo-explain-check.sh ${docs_work}/broken-demo-explain.awk)
+set_tests_properties(docs_demo_explain docs_demo_explain_catches_wrong_verdict PROPERTIES
+  LABELS docs TIMEOUT 60 ENVIRONMENT LC_ALL=C.UTF-8)
+set_tests_properties(docs_demo_explain PROPERTIES PASS_REGULAR_EXPRESSION "demo-explain-check: PASS")
+set_tests_properties(docs_demo_explain_catches_wrong_verdict PROPERTIES
+  PASS_REGULAR_EXPRESSION "FAIL: NIS inside: no line matches Inside the band")
+
 # --- the command blocks, and the fleet example ---------------------------------------
 # They need the programs and a venv with cantools (GRIPD_PYTHON's, as the main
 # job's build/venv).
