@@ -19,7 +19,9 @@
  *   for its wheel speeds; gripd never reads receivers), which is a warning;
  * - the inputs' units (units_check_inputs);
  * - the output frames' layout (outcheck_outputs).
- * Returns 0 or -EINVAL with *err filled.
+ * Returns 0; -EBADMSG for a flaw in a DBC part in use, *err at the DBC's
+ * file, line and column; -EINVAL for a unit or layout error, *err at the
+ * configuration key.
  */
 int dbcuse_check(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
 		 const struct dbc *out_dbc, struct ini_error *err);

@@ -181,8 +181,9 @@ struct service {
  * that cannot be converted, an estimate signal whose field cannot carry what
  * the configured filter can give it (mu up to MuMax=, the stiffness scales
  * between StiffnessScaleMin= and StiffnessScaleMax=, each force up to the
- * filter's bound from [Vehicle], ...), bad vehicle parameters); *s is then
- * unusable.
+ * filter's bound from [Vehicle], ...), bad vehicle parameters), or -EBADMSG
+ * with *err at the DBC's file, line and column (a message or signal in use
+ * with a flaw the parser recorded, dbcuse.h); *s is then unusable.
  * in_dbc and out_dbc (and nothing else) must outlive *s: c may go. */
 int service_init(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
 		 const struct dbc *out_dbc, struct ini_error *err);

@@ -99,8 +99,9 @@ int daemon_load(struct daemon *d, int idx)
 	if (r < 0) {
 		if (ie.file[0] == '\0')
 			copy_name(ie.file, sizeof(ie.file), s->config.path);
-		log_ini_error(LOG_ERR, "configuration error: ", &ie, r);
-		return GRIPD_EXIT_CONFIG;
+		/* -EBADMSG: a DBC part the configuration uses is wrong (dbcuse.h) */
+		log_ini_error(LOG_ERR, r == -EBADMSG ? "DBC error: " : "configuration error: ", &ie, r);
+		return r == -EBADMSG ? GRIPD_EXIT_DBC : GRIPD_EXIT_CONFIG;
 	}
 	for (unsigned n = 0; dbcuse_warning(&s->service, &s->config, n, ie.msg, sizeof(ie.msg)) > 0; n++)
 		log_msg(LOG_WARNING, "%s", ie.msg);

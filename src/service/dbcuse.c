@@ -35,7 +35,7 @@ static int refuse(const struct user *u, struct dbc_where at, struct ini_error *e
 	err->column = at.column;
 	snprintf(err->msg, sizeof(err->msg), "%s %s, which %.200s uses, has %s%s", what, name, by,
 		 dbc_flaw_name(f), detail);
-	return -EINVAL;
+	return -EBADMSG;
 }
 
 static int check_signal(const struct user *u, const struct dbc_signal *sig, struct ini_error *err)

@@ -3,7 +3,8 @@
 # edited: a Unit= that contradicts the DBC's unit exits 3 naming the signal,
 # the DBC's unit and the configured one at the Unit= line; Unit= left out
 # reads the DBC's unit; [DBC] UnsafeSkipUnitCheck=yes passes with a warning;
-# an output DBC whose VALID bit has an offset of 1 exits 3. The unedited
+# an output DBC whose VALID bit has an offset of 1 exits 3; a factor of 0
+# on the RAV4's YAW_RATE exits 4 at the DBC's line and column. The unedited
 # files are the twins: they pass.
 # Usage: unit-check.sh GRIPD SOURCE_DIR SHARED_DATA_DIR
 set -u
@@ -93,6 +94,17 @@ if [ "$rc" -eq 3 ] && grep -q "GRIPD_SS_VALID.*cannot carry both 0 and 1" "$tmp/
 	pass "valid-offset: exit 3"
 else
 	fail "valid-offset: exit $rc"; cat "$tmp/valid-offset.err"
+fi
+
+# a DBC flaw in a signal in use: exit 4 at the DBC's line and column
+edit "$rav4_dbc" "$tmp/yaw-factor0.dbc" 's#SG_ YAW_RATE : 1|10@0+ (0.244,-125)#SG_ YAW_RATE : 1|10@0+ (0,-125)#'
+check yaw-factor0 "$rav4" "$tmp/yaw-factor0.dbc"
+col=$(grep -m1 "SG_ YAW_RATE : " "$tmp/yaw-factor0.dbc" | awk '{ print index($0, "(0,") + 1 }')
+line=$(grep -n -m1 "SG_ YAW_RATE : " "$tmp/yaw-factor0.dbc" | cut -d: -f1)
+if [ "$rc" -eq 4 ] && grep -q "DBC error: $tmp/yaw-factor0.dbc:$line:$col: signal YAW_RATE, which Signal= in \[YawRate\]" "$tmp/yaw-factor0.err"; then
+	pass "yaw-factor0: exit 4 at $line:$col"
+else
+	fail "yaw-factor0: exit $rc, expected 4 at $line:$col"; cat "$tmp/yaw-factor0.err"
 fi
 
 [ "$fails" -eq 0 ] && echo "unit_check: PASS" || echo "unit_check: $fails FAIL"

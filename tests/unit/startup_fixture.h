@@ -116,8 +116,9 @@ static void fix_expect_ok(const struct edit *in_edits, const struct edit *out_ed
 			 fix_err.msg);
 }
 
-/* service_init must fail with -EINVAL at file:line (line and column checked
- * when not 0),
+/* service_init must fail at file:line (line and column checked when not 0):
+ * -EINVAL at the configuration (gripd.conf), -EBADMSG at a DBC (in.dbc,
+ * out.dbc);
  * its message holding every one of the NULL-terminated needles. */
 static void fix_expect_error(const struct edit *in_edits, const struct edit *out_edits,
 			     const struct edit *conf_edits, const char *file, unsigned line,
@@ -126,7 +127,7 @@ static void fix_expect_error(const struct edit *in_edits, const struct edit *out
 	int k = fix_start(in_edits, out_edits, conf_edits);
 
 	print_message("  -> %s:%u:%u: %s\n", fix_err.file, fix_err.line, fix_err.column, fix_err.msg);
-	assert_int_equal(k, -EINVAL);
+	assert_int_equal(k, strcmp(file, "gripd.conf") == 0 ? -EINVAL : -EBADMSG);
 	assert_string_equal(fix_err.file, file);
 	assert_true(fix_err.line > 0);
 	if (line)
