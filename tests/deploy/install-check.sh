@@ -95,6 +95,12 @@ fi
 # installed gripd accepts it (the DBC paths mapped into the staging folder).
 ex=$stage/etc/gripd/gripd.conf.example
 if [ -f "$ex" ]; then
+	# it sends its reader to documentation that was installed with it
+	grep -q 'gripd\.conf(5)' "$ex" || bad "gripd.conf.example does not name gripd.conf(5)"
+	[ -f "$stage/usr/share/man/man5/gripd.conf.5" ] || bad "gripd.conf.example names gripd.conf(5), which was not installed"
+	while IFS= read -r l; do
+		bad "gripd.conf.example names a file of the source tree as if installed: $l"
+	done < <(awk '/(docs|tests)\// && !/source tree/ && prev !~ /source tree/ { print NR ": " $0 } { prev = $0 }' "$ex")
 	dbcs=$(sed -n 's/^\(Input\|Output\)=\(\/.*\.dbc\)$/\2/p' "$ex")
 	[ -n "$dbcs" ] || bad "gripd.conf.example names no absolute DBC path"
 	for d in $dbcs; do
