@@ -2,7 +2,7 @@
 # gripd --check on the real cars' configurations with their input units
 # edited: a Unit= that contradicts the DBC's unit exits 3 naming the signal,
 # the DBC's unit and the configured one at the Unit= line; Unit= left out
-# reads the DBC's unit; [DBC] UnsafeSkipUnitCheck=yes passes with a warning;
+# reads the DBC's unit (the same replay as with Unit=deg/s); [DBC] UnsafeSkipUnitCheck=yes passes with a warning;
 # an output DBC whose VALID bit has an offset of 1 exits 3; a factor of 0
 # on the RAV4's YAW_RATE exits 4 at the DBC's line and column. The unedited
 # files are the twins: they pass.
@@ -75,6 +75,22 @@ refused rav4-ws-ms "$tmp/rav4-ws-ms.conf" "$rav4_dbc" "$(line_of "$tmp/rav4-ws-m
 # Unit= left out: the DBC's deg/s, not the SI unit
 edit "$rav4" "$tmp/rav4-yaw-none.conf" '/^\[YawRate\]/,/^\[/{/^Unit=/d}'
 good rav4-yaw-none "$tmp/rav4-yaw-none.conf" "$rav4_dbc"
+# ... and the same inputs and estimates as with Unit=deg/s, over the first
+# 20000 lines of the recording (with the SI unit, rad/s, they differed)
+head -n 20000 "$data/toyota_rav4_2017/comma2k19_rav4_2018-08-02_seg40_can0.log" >"$tmp/rav4.log"
+for c in rav4 rav4-yaw-none; do
+	conf=$rav4
+	[ "$c" = rav4 ] || conf=$tmp/$c.conf
+	"$gripd" --config "$conf" --dbc-input "$rav4_dbc" --dbc-output "$out_dbc" --input "$tmp/rav4.log" \
+		--output "$tmp/$c.out" --dump-inputs "$tmp/$c.inputs" 2>/dev/null ||
+		fail "$c: the replay exits $?"
+done
+if [ -s "$tmp/rav4.inputs" ] && cmp -s "$tmp/rav4.inputs" "$tmp/rav4-yaw-none.inputs" &&
+	cmp -s "$tmp/rav4.out" "$tmp/rav4-yaw-none.out"; then
+	pass "rav4-yaw-none: inputs and frames as with Unit=deg/s ($(wc -l <"$tmp/rav4.out") frames)"
+else
+	fail "rav4-yaw-none: the replay differs from Unit=deg/s's"
+fi
 # VW's ESP_Gierrate is Unit_DegreOfArcPerSecon
 edit "$vw" "$tmp/vw-yaw-rad.conf" '/^\[YawRate\]/,/^\[/s|^Unit=deg/s|Unit=rad/s|'
 refused vw-yaw-rad "$tmp/vw-yaw-rad.conf" "$vw_dbc" "$(line_of "$tmp/vw-yaw-rad.conf" YawRate Unit)" \
