@@ -64,14 +64,20 @@ grep -q "WHEEL_SPEED_FL names a receiver that BU_ does not list" "$tmp/rav4.err"
 good vw "$vw" "$vw_dbc"
 good sim "$src/conf/gripd-sim.conf" "$out_dbc"
 
-# RAV4 YAW_RATE is deg/s in its DBC
-edit "$rav4" "$tmp/rav4-yaw-rad.conf" '/^\[YawRate\]/,/^\[/s|^Unit=deg/s|Unit=rad/s|'
-refused rav4-yaw-rad "$tmp/rav4-yaw-rad.conf" "$rav4_dbc" "$(line_of "$tmp/rav4-yaw-rad.conf" YawRate Unit)" \
-	"YAW_RATE" "'deg/s'" "Unit=rad/s"
-# WHEEL_SPEED_FL is km/h
-edit "$rav4" "$tmp/rav4-ws-ms.conf" '/^\[WheelSpeedFL\]/,/^\[/s|^Unit=km/h|Unit=m/s|'
-refused rav4-ws-ms "$tmp/rav4-ws-ms.conf" "$rav4_dbc" "$(line_of "$tmp/rav4-ws-ms.conf" WheelSpeedFL Unit)" \
-	"WHEEL_SPEED_FL" "'km/h'" "Unit=m/s"
+# wrong_unit NAME CONF DBC SECTION FROM TO SIGNAL DBC_UNIT: [SECTION] Unit=FROM
+# made Unit=TO must be refused at its line, naming SIGNAL, DBC_UNIT and TO
+wrong_unit() {
+	local name=$1 conf=$2 dbc=$3 sec=$4 from=$5 to=$6
+	edit "$conf" "$tmp/$name.conf" "/^\[$sec\]/,/^\[/s#^Unit=$from\$#Unit=$to#"
+	refused "$name" "$tmp/$name.conf" "$dbc" "$(line_of "$tmp/$name.conf" "$sec" Unit)" "$7" "'$8'" "Unit=$to"
+}
+
+# RAV4: YAW_RATE is deg/s in its DBC, WHEEL_SPEED_FL km/h
+wrong_unit rav4-yaw-rad "$rav4" "$rav4_dbc" YawRate deg/s rad/s YAW_RATE deg/s
+wrong_unit rav4-ws-ms "$rav4" "$rav4_dbc" WheelSpeedFL km/h m/s WHEEL_SPEED_FL km/h
+# VW: Vector's unit names
+wrong_unit vw-yaw-rad "$vw" "$vw_dbc" YawRate deg/s rad/s ESP_Gierrate Unit_DegreOfArcPerSecon
+wrong_unit vw-ay-ms2 "$vw" "$vw_dbc" AccelY g 'm/s^2' ESP_Querbeschleunigung Unit_ForceOfGravi
 # Unit= left out: the DBC's deg/s, not the SI unit
 edit "$rav4" "$tmp/rav4-yaw-none.conf" '/^\[YawRate\]/,/^\[/{/^Unit=/d}'
 good rav4-yaw-none "$tmp/rav4-yaw-none.conf" "$rav4_dbc"
@@ -91,13 +97,6 @@ if [ -s "$tmp/rav4.inputs" ] && cmp -s "$tmp/rav4.inputs" "$tmp/rav4-yaw-none.in
 else
 	fail "rav4-yaw-none: the replay differs from Unit=deg/s's"
 fi
-# VW's ESP_Gierrate is Unit_DegreOfArcPerSecon
-edit "$vw" "$tmp/vw-yaw-rad.conf" '/^\[YawRate\]/,/^\[/s|^Unit=deg/s|Unit=rad/s|'
-refused vw-yaw-rad "$tmp/vw-yaw-rad.conf" "$vw_dbc" "$(line_of "$tmp/vw-yaw-rad.conf" YawRate Unit)" \
-	"ESP_Gierrate" "'Unit_DegreOfArcPerSecon'" "Unit=rad/s"
-edit "$vw" "$tmp/vw-ay-ms2.conf" '/^\[AccelY\]/,/^\[/s|^Unit=g$|Unit=m/s^2|'
-refused vw-ay-ms2 "$tmp/vw-ay-ms2.conf" "$vw_dbc" "$(line_of "$tmp/vw-ay-ms2.conf" AccelY Unit)" \
-	"ESP_Querbeschleunigung" "'Unit_ForceOfGravi'" "Unit=m/s^2"
 # the deliberate bypass
 edit "$tmp/rav4-yaw-rad.conf" "$tmp/rav4-bypass.conf" 's|^\[DBC\]$|[DBC]\nUnsafeSkipUnitCheck=yes|'
 good rav4-bypass "$tmp/rav4-bypass.conf" "$rav4_dbc"
