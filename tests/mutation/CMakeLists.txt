@@ -4,9 +4,9 @@
 # lines, deleted, duplicated and swapped lines, time jumps either way,
 # over-long lines, CRLF and NUL, data lengths), each replayed through
 # gripd's offline mode to its end: exit 0, output bounded by input, every
-# estimate finite. 300 logs (about 6 s); 100 under the sanitizers, whose
-# gripd is some five times slower. A longer campaign: mutate.py with a
-# larger --count and another --seed (see docs/daemon.md).
+# estimate finite. 300 logs in every variant: about 6 s, 26 s under the
+# sanitizers. A longer campaign: mutate.py with a larger --count and another
+# --seed (see docs/daemon.md).
 if(NOT TARGET gripd OR NOT GRIPD_PYTHON)
   return()
 endif()
@@ -22,11 +22,7 @@ if(EXISTS ${vw_dbc})
     list(APPEND bases --base ${log}=${PROJECT_SOURCE_DIR}/conf/vw-mqb.conf,${vw_dbc},${PROJECT_SOURCE_DIR}/tests/daemon/data/${log}.log)
   endforeach()
 endif()
-if(GRIPD_SANITIZE)
-  set(count 100)
-else()
-  set(count 300)
-endif()
+set(count 300)
 add_test(NAME mutation_campaign
   COMMAND ${GRIPD_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mutate.py --gripd $<TARGET_FILE:gripd>
           --dbc-out ${dbc} ${bases} --count ${count} --seed 12)
