@@ -20,6 +20,19 @@ endif()
 set(docs_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(docs_work ${CMAKE_CURRENT_BINARY_DIR})
 
+# docs_broken_copy(SRC FROM TO OUT): OUT is SRC with FROM replaced by TO, for
+# a twin; configuring fails when SRC no longer has FROM (the twin would pass
+# for the wrong reason).
+function(docs_broken_copy src from to out)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+  file(READ ${src} text)
+  string(REPLACE "${from}" "${to}" broken "${text}")
+  if(broken STREQUAL text)
+    message(FATAL_ERROR "tests/docs: ${src} has no '${from}' for its twin to change")
+  endif()
+  file(WRITE ${out} "${broken}")
+endfunction()
+
 # --- links ------------------------------------------------------------------------
 add_test(NAME docs_links COMMAND ${docs_python} ${docs_dir}/md-links.py
   --source ${PROJECT_SOURCE_DIR} --shared ${GRIPD_SHARED_DIR})
@@ -37,13 +50,7 @@ set_tests_properties(docs_links_catches_broken PROPERTIES PASS_REGULAR_EXPRESSIO
 
 # --- gripd.conf(5) and gripd.conf.md against the parser ----------------------------
 set(conf_md ${PROJECT_SOURCE_DIR}/docs/gripd.conf.md)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${conf_md})
-file(READ ${conf_md} conf_md_text)
-string(REPLACE "`m/s^2`, `m/s2`;" "`m/s^2`, `furlong`;" conf_md_broken "${conf_md_text}")
-if(conf_md_broken STREQUAL conf_md_text)
-  message(FATAL_ERROR "tests/docs: docs/gripd.conf.md's Unit= row is not as this test's twin expects")
-endif()
-file(WRITE ${docs_work}/broken-conf/gripd.conf.md "${conf_md_broken}")
+docs_broken_copy(${conf_md} "`m/s^2`, `m/s2`;" "`m/s^2`, `furlong`;" ${docs_work}/broken-conf/gripd.conf.md)
 set(conf_check ${docs_dir}/conf-doc-check.sh ${PROJECT_SOURCE_DIR}/src/service/ini.c
   ${PROJECT_SOURCE_DIR}/src/service/config.c ${PROJECT_SOURCE_DIR}/docs/man/gripd.conf.5)
 add_test(NAME docs_conf_values COMMAND ${conf_check} ${conf_md})
@@ -56,13 +63,7 @@ set_tests_properties(docs_conf_values_catches_disagreement PROPERTIES PASS_REGUL
 # --- the demo's explanations: each verdict on its own input; the twin has the
 # NIS verdict's comparison turned round ---------------------------------------------
 set(demo_awk ${PROJECT_SOURCE_DIR}/scripts/demo-explain.awk)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${demo_awk})
-file(READ ${demo_awk} demo_awk_text)
-string(REPLACE "if (nis < lo) {" "if (nis > lo) {" demo_awk_broken "${demo_awk_text}")
-if(demo_awk_broken STREQUAL demo_awk_text)
-  message(FATAL_ERROR "tests/docs: scripts/demo-explain.awk's NIS verdict is not as this test's twin expects")
-endif()
-file(WRITE ${docs_work}/broken-demo-explain.awk "${demo_awk_broken}")
+docs_broken_copy(${demo_awk} "if (nis < lo) {" "if (nis > lo) {" ${docs_work}/broken-demo-explain.awk)
 add_test(NAME docs_demo_explain COMMAND ${docs_dir}/demo-explain-check.sh ${demo_awk})
 add_test(NAME docs_demo_explain_catches_wrong_verdict
   COMMAND ${docs_dir}/demo-explain-check.sh ${docs_work}/broken-demo-explain.awk)
