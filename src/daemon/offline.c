@@ -109,16 +109,23 @@ static const char *input_label(const struct daemon *d)
 #define LOG_TS_FMT "%" PRId64 ".%06" PRId64
 #define LOG_TS_ARG(t) ((t) / 1000000), ((t) % 1000000)
 
-static void log_gap(struct daemon *d, const struct offline_tally *tl, uint64_t line, int64_t from,
-		    int64_t to, int64_t beat)
+/* Whether the count-th warning of a kind is logged; the first one past the
+ * burst says that further ones (what) are only counted. */
+static bool warn_burst(const struct daemon *d, uint64_t count, const char *what)
 {
 	bool announce;
 
-	if (!log_burst_ok(tl->gaps, &announce))
-		return;
+	if (!log_burst_ok(count, &announce))
+		return false;
 	if (announce)
-		log_msg(LOG_WARNING, "%s: further gaps are only counted", input_label(d));
-	else
+		log_msg(LOG_WARNING, "%s: further %s are only counted", input_label(d), what);
+	return !announce;
+}
+
+static void log_gap(struct daemon *d, const struct offline_tally *tl, uint64_t line, int64_t from,
+		    int64_t to, int64_t beat)
+{
+	if (warn_burst(d, tl->gaps, "gaps"))
 		log_msg(LOG_WARNING, "%s:%" PRIu64 ": a gap of %" PRId64 ".%06" PRId64 " s in the log (from "
 			LOG_TS_FMT " to " LOG_TS_FMT "): one heartbeat set at " LOG_TS_FMT
 			", none after it until this line", input_label(d), line,
@@ -128,13 +135,7 @@ static void log_gap(struct daemon *d, const struct offline_tally *tl, uint64_t l
 static void log_backwards(struct daemon *d, const struct offline_tally *tl, uint64_t line,
 			  int64_t from, int64_t to)
 {
-	bool announce;
-
-	if (!log_burst_ok(tl->backwards, &announce))
-		return;
-	if (announce)
-		log_msg(LOG_WARNING, "%s: further jumps back in time are only counted", input_label(d));
-	else
+	if (warn_burst(d, tl->backwards, "jumps back in time"))
 		log_msg(LOG_WARNING, "%s:%" PRIu64 ": the log's time goes back %" PRId64 ".%06" PRId64
 			" s (from " LOG_TS_FMT " to " LOG_TS_FMT "): every input recovers anew and the "
 			"filter restarts", input_label(d), line, LOG_TS_ARG(from - to), LOG_TS_ARG(from),

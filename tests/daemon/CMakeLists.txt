@@ -166,6 +166,7 @@ gripd_expect(NAME gripd_interface_override RC 0 ARGS ${sim} --interface can7 --i
 add_executable(test_time_jumps test_time_jumps.c)
 target_include_directories(test_time_jumps PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
 target_link_libraries(test_time_jumps PRIVATE gripd_lib PkgConfig::CMOCKA)
+target_compile_definitions(test_time_jumps PRIVATE GRIPD_SIM_CONF="${sim_conf}" GRIPD_DBC="${dbc}")
 add_test(NAME daemon_time_jumps_service COMMAND test_time_jumps)
 set_tests_properties(daemon_time_jumps_service PROPERTIES LABELS daemon TIMEOUT 120)
 set(vw_dbc ${GRIPD_SHARED_DIR}/data/vw_mqb/vw_mqb.dbc)

@@ -96,25 +96,17 @@ static void fresh_service(struct esp *e)
 	e->t_us = 1000 * SECOND_US;
 }
 
+/* GRIPD_SIM_CONF and GRIPD_DBC: conf/gripd-sim.conf and dbc/gripd.dbc, from CMake. */
 static int group_setup(void **state)
 {
-	char dir[512], dbc_path[600], conf_path[600];
-	const char *slash = strrchr(__FILE__, '/');
 	struct dbc_error derr;
 	struct ini_error err;
 
 	(void)state;
-	if (!slash)
-		return -1;
-	snprintf(dir, sizeof(dir), "%.*s/../..", (int)(slash - __FILE__), __FILE__);
-	snprintf(dbc_path, sizeof(dbc_path), "%s/dbc/gripd.dbc", dir);
-	snprintf(conf_path, sizeof(conf_path), "%s/conf/gripd-sim.conf", dir);
-	if (dbc_parse_file(&db, dbc_path, &derr) < 0) {
-		fprintf(stderr, "%s: %s\n", dbc_path, derr.expected);
-		return -1;
-	}
-	if (config_load(&cfg, conf_path, NULL, &err) < 0) {
-		fprintf(stderr, "%s\n", err.msg);
+	memset(&derr, 0, sizeof(derr));
+	memset(&err, 0, sizeof(err));
+	if (dbc_parse_file(&db, GRIPD_DBC, &derr) < 0 || config_load(&cfg, GRIPD_SIM_CONF, NULL, &err) < 0) {
+		fprintf(stderr, "%s: %s%s\n", GRIPD_SIM_CONF, derr.expected, err.msg);
 		return -1;
 	}
 	return 0;
@@ -235,7 +227,6 @@ static void test_back_hour_after_timeout(void **state)
 static void test_back_while_valid(void **state)
 {
 	struct esp e;
-	struct cycle c;
 	int i, valid_at;
 
 	(void)state;
@@ -258,7 +249,6 @@ static void test_back_while_valid(void **state)
 	valid_at = run_until_valid(&e, 200);
 	/* RecoveryFrames (3) cycles, then SettleTime (200 ms = 20 cycles) */
 	assert_in_range(valid_at, 20, 40);
-	(void)c;
 }
 
 /* Arrival jitter (a frame read after a timer that ran at a later time, by
