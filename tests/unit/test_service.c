@@ -681,7 +681,7 @@ static void count_first_saturated(const struct service_out *out, int i)
 	int e;
 
 	for (e = 0; e < CONFIG_EST_X_MAX; e++)
-		first_saturated_seen[i][e] += (out->first_saturated[i] >> e) & 1u;
+		first_saturated_seen[i][e] += (unsigned)((out->first_saturated[i] >> e) & 1u);
 }
 
 /* Random ESP values over and past every range, random faults (short
