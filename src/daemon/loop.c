@@ -47,6 +47,7 @@ struct loop {
 	struct loop_can can[2];  /* per daemon slot */
 	struct service_out o;
 	unsigned long long drop_events; /* reads that found new kernel drops */
+	int64_t suspended_us;    /* CLOCK_BOOTTIME - CLOCK_MONOTONIC: the time suspended so far */
 };
 
 static int64_t clock_us(clockid_t id)
@@ -56,6 +57,10 @@ static int64_t clock_us(clockid_t id)
 	clock_gettime(id, &ts);
 	return (int64_t)ts.tv_sec * 1000000 + (int64_t)(ts.tv_nsec / 1000);
 }
+
+/* A change of CLOCK_BOOTTIME - CLOCK_MONOTONIC smaller than this is the
+ * two reads' wobble, not a suspend. */
+#define SUSPEND_MIN_US 1000
 
 /* The service's clock (see the top of the file). */
 static int64_t now_service_us(void)
@@ -191,8 +196,14 @@ static void drain_can(struct loop *l, struct canio *c)
 	struct canio_rx rx;
 	int r, budget = 1000; /* let signals and timers in under a flood */
 	uint64_t dropped = c->stats.rx_dropped;
-	/* CLOCK_MONOTONIC to the service's clock: the time suspended so far */
 	int64_t suspended_us = now_service_us() - clock_us(CLOCK_MONOTONIC);
+
+	/* The two reads are not at one instant: the difference wobbles by a
+	 * microsecond, which would move the frames' times (and the filter's dt)
+	 * against the kernel's stamps. It is taken up only when a suspend moved
+	 * it by more than SUSPEND_MIN_US. */
+	if (suspended_us - l->suspended_us > SUSPEND_MIN_US || l->suspended_us - suspended_us > SUSPEND_MIN_US)
+		l->suspended_us = suspended_us;
 
 	while (budget-- > 0) {
 		r = canio_recv(c, &rx);
@@ -206,7 +217,7 @@ static void drain_can(struct loop *l, struct canio *c)
 		}
 		if (c != &l->can[l->d->active].in && !rx.frame.error)
 			continue; /* the output socket only reports bus errors */
-		daemon_feed(l->d, &rx.frame, rx.t_mono_us + suspended_us, &l->o);
+		daemon_feed(l->d, &rx.frame, rx.t_mono_us + l->suspended_us, &l->o);
 		send_out(l, &l->o);
 	}
 	if (c->stats.rx_dropped != dropped) {
@@ -334,6 +345,7 @@ int loop_run(struct daemon *d)
 
 	memset(&l, 0, sizeof(l));
 	l.d = d;
+	l.suspended_us = now_service_us() - clock_us(CLOCK_MONOTONIC);
 	l.epfd = l.sigfd = l.deadline_fd = l.watchdog_fd = l.state_fd = -1;
 	l.can[0].in.fd = l.can[1].in.fd = -1;
 
