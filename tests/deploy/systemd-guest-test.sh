@@ -140,6 +140,15 @@ systemctl kill -s HUP gripd.service
 sleep 2
 [ "$(prop MainPID)" = "$pid" ] && [ "$(prop ActiveState)" = active ] || fail "gripd did not survive SIGHUP"
 journal 20 | grep -q 'reloaded' || fail "the journal does not say the configuration was reloaded"
+# The journal files gripd's lines at the priority of their "<N>" prefix, which
+# gripd writes because its stderr is the journal ($JOURNAL_STREAM): the
+# reload is a notice, and no line shows the prefix itself.
+if journalctl -b -u gripd.service -p notice..notice --no-pager -o cat 2>&1 | grep -q 'SIGHUP: .* reloaded'; then
+	note "JOURNAL-PRIORITY: the reload message is filed at priority notice (5)"
+else
+	fail "the reload message is not at priority notice in the journal: gripd did not see its stderr as the journal"
+fi
+! journal 400 | grep -q '^<[0-7]>' || fail "a journal line shows a '<N>' prefix: $(journal 400 | grep -m 1 '^<[0-7]>')"
 
 # --- the real-time drop-in ----------------------------------------------------------
 mkdir -p /etc/systemd/system/gripd.service.d
