@@ -121,7 +121,11 @@ if(GRIPD_REAL STREQUAL "float")
 else()
   set(GRIPD_PC_CFLAGS "")
 endif()
-configure_file(${PROJECT_SOURCE_DIR}/cmake/gripd.pc.in ${PROJECT_BINARY_DIR}/gripd.pc @ONLY)
+# The prefix is the one of the install, not of the configure: written when
+# installing, so that `cmake --install . --prefix DIR` gets a gripd.pc of DIR.
+set(GRIPD_PC_PREFIX "@CMAKE_INSTALL_PREFIX@")
+configure_file(${PROJECT_SOURCE_DIR}/cmake/gripd.pc.in ${PROJECT_BINARY_DIR}/gripd.pc.prefix-in @ONLY)
+install(CODE "configure_file(\"${PROJECT_BINARY_DIR}/gripd.pc.prefix-in\" \"${PROJECT_BINARY_DIR}/gripd.pc\" @ONLY)")
 install(FILES ${PROJECT_BINARY_DIR}/gripd.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 # --- manual pages ---------------------------------------------------------------

@@ -182,11 +182,14 @@ else()
   set(other_real float)
 endif()
 add_test(NAME deploy_pkgconfig
-  COMMAND ${deploy_dir}/pkgconfig-check.sh ${deploy_dir}/embed/embed.c ${GRIPD_DEPLOY_STAGE} ${GRIPD_REAL})
+  COMMAND ${CMAKE_COMMAND} -E env CMAKE_COMMAND=${CMAKE_COMMAND}
+          ${deploy_dir}/pkgconfig-check.sh ${deploy_dir}/embed/embed.c ${GRIPD_DEPLOY_STAGE} ${GRIPD_REAL}
+          ${GRIPD_DEPLOY_WORK}/dist-build)
 add_test(NAME deploy_pkgconfig_catches_wrong_real
   COMMAND ${deploy_dir}/pkgconfig-check.sh ${deploy_dir}/embed/embed.c ${GRIPD_DEPLOY_STAGE} ${other_real})
 set_tests_properties(deploy_pkgconfig deploy_pkgconfig_catches_wrong_real PROPERTIES
-  LABELS deploy TIMEOUT 120 FIXTURES_REQUIRED deploy_stage)
-set_tests_properties(deploy_pkgconfig PROPERTIES PASS_REGULAR_EXPRESSION "pkgconfig-check: PASS")
+  LABELS deploy TIMEOUT 120 FIXTURES_REQUIRED deploy_stage RESOURCE_LOCK deploy_work)
+set_tests_properties(deploy_pkgconfig PROPERTIES PASS_REGULAR_EXPRESSION
+  "ok staged: built.*ok prefix: built.*pkgconfig-check: PASS")
 set_tests_properties(deploy_pkgconfig_catches_wrong_real PROPERTIES
-  PASS_REGULAR_EXPRESSION "FAIL: the program ran on another scalar type than ${other_real}")
+  PASS_REGULAR_EXPRESSION "FAIL: staged: the program ran on another scalar type than ${other_real}")
