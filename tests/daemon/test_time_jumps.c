@@ -1,5 +1,6 @@
 /* The service's clock as an input that jumps: gaps of a second, an hour and a day, time going back, arrival jitter, and the supervision latch under an earlier poll. */
 #include <setjmp.h>
+#include <stdbool.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -31,19 +32,27 @@ struct cycle {
 	uint32_t status;
 };
 
-static void cycle(struct esp *e, struct cycle *ret)
+/* One cycle, the wheel speeds left out when !with_ws. */
+static void cycle_of(struct esp *e, bool with_ws, struct cycle *ret)
 {
 	struct candump_frame f;
 	struct service_out out;
 
-	make_ws(e, &f);
-	service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
+	if (with_ws) {
+		make_ws(e, &f);
+		service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
+	}
 	make_str(e, &f);
 	service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
 	make_dyn(e, &f);
 	ret->n_out = service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
 	ret->status = out.status;
 	e->t_us += CYCLE_US;
+}
+
+static void cycle(struct esp *e, struct cycle *ret)
+{
+	cycle_of(e, true, ret);
 }
 
 /* Cycles until a set is VALID; returns how many it took. */
@@ -227,6 +236,7 @@ static void test_back_hour_after_timeout(void **state)
 static void test_back_while_valid(void **state)
 {
 	struct esp e;
+	struct cycle c;
 	int i, valid_at;
 
 	(void)state;
@@ -235,15 +245,8 @@ static void test_back_while_valid(void **state)
 	e.t_us -= 10 * SECOND_US;
 	/* the wheel speeds never come again: no step may be VALID */
 	for (i = 0; i < 100; i++) {
-		struct candump_frame f;
-		struct service_out out;
-
-		make_str(&e, &f);
-		service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
-		make_dyn(&e, &f);
-		service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
-		assert_false(out.status & SERVICE_STATUS_VALID);
-		e.t_us += CYCLE_US;
+		cycle_of(&e, false, &c);
+		assert_false(c.status & SERVICE_STATUS_VALID);
 	}
 	assert_int_equal(svc.n.clock_backwards, 1);
 	valid_at = run_until_valid(&e, 200);
@@ -256,7 +259,6 @@ static void test_back_while_valid(void **state)
 static void test_jitter_is_not_a_jump(void **state)
 {
 	struct esp e;
-	struct candump_frame f;
 	struct service_out out;
 	struct cycle c;
 	int i;
@@ -265,20 +267,13 @@ static void test_jitter_is_not_a_jump(void **state)
 	fresh_service(&e);
 	run_until_valid(&e, 200);
 	for (i = 0; i < 50; i++) {
+		/* the timer 5 ms into the cycle, then the cycle's frames */
 		service_on_timer(&svc, e.t_us + 5000, &out);
-		make_ws(&e, &f);
-		service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
-		make_str(&e, &f);
-		service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
-		make_dyn(&e, &f);
-		service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
-		assert_true(out.status & SERVICE_STATUS_VALID);
-		e.t_us += CYCLE_US;
+		cycle(&e, &c);
+		assert_true(c.status & SERVICE_STATUS_VALID);
 	}
 	assert_true(svc.clock_slack_us == TIMEOUT_US);
 	assert_int_equal(svc.n.clock_backwards, 0);
-	cycle(&e, &c);
-	assert_true(c.status & SERVICE_STATUS_VALID);
 }
 
 /* Many jumps either way, each followed by a few cycles with a timer run
