@@ -24,6 +24,11 @@ GRIPD_BUILD_PKGS=(gcc libc6-dev make cmake pkg-config)
 # What the test suite needs on top (cantools comes from PyPI into a venv).
 GRIPD_TEST_PKGS=(libcmocka-dev python3 python3-venv valgrind ca-certificates qemu-system-x86 busybox-static cpio xz-utils bash-static systemd groff-base man-db debootstrap qemu-user gcc-aarch64-linux-gnu gcc-arm-linux-gnueabihf libc6-dev-arm64-cross libc6-dev-armhf-cross)
 
+# What the fuzz targets need (scripts/fuzz.sh, the fuzz variant of
+# scripts/test.sh): clang, and libFuzzer's runtime (libclang_rt.fuzzer), which
+# Debian 12 ships in libclang-rt-14-dev (clang 14 only recommends it).
+GRIPD_FUZZ_PKGS=(clang libclang-rt-14-dev)
+
 # What the accuracy evaluation needs on top of the build (scripts/demo.sh,
 # scripts/evaluate.sh): cantools in a venv decodes the estimate frames,
 # gnuplot draws the figures (evaluate.sh only).

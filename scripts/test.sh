@@ -7,7 +7,7 @@ top=$(cd "$(dirname "$0")/.." && pwd)
 . "$top/scripts/deps.sh"
 root=${1:-$top/build}
 
-gripd_need "${GRIPD_BUILD_PKGS[@]}" "${GRIPD_TEST_PKGS[@]}"
+gripd_need "${GRIPD_BUILD_PKGS[@]}" "${GRIPD_TEST_PKGS[@]}" "${GRIPD_FUZZ_PKGS[@]}"
 mkdir -p "$root"
 gripd_venv "$root/venv"
 jobs=$(nproc)
@@ -33,6 +33,18 @@ GRIPD_VARIANT_CTEST="-LE vcan" run_variant float -DCMAKE_BUILD_TYPE=RelWithDebIn
 # the sanitizers leave out the family's accuracy runs (7 minutes under ASan;
 # the same gripd paths run in the other accuracy tests)
 GRIPD_VARIANT_CTEST="-LE vcan -E ^accuracy_family" run_variant sanitize -DCMAKE_BUILD_TYPE=Debug -DGRIPD_REAL=double -DGRIPD_SANITIZE=ON -DGRIPD_HIL=OFF || status=1
+# libFuzzer targets (tests/fuzz, clang, ASan+UBSan), each for a minute from
+# the committed corpus; any crash, leak, UB report, timeout or oracle failure
+# fails the variant (scripts/fuzz.sh, docs/fuzzing.md)
+run_fuzz() {
+	local corpus rc=0
+	echo "=== gripd test variant: fuzz ==="
+	corpus=$(mktemp -d) && rm -rf "$root/fuzz-out" || return 1
+	"$top/scripts/fuzz.sh" -q -s "${GRIPD_FUZZ_SECONDS:-60}" -j 2 -b "$root/fuzz" -c "$corpus" -o "$root/fuzz-out" || rc=$?
+	rm -rf "$corpus"
+	return $rc
+}
+run_fuzz || status=1
 # ARM gateways: cross-built unit suites under qemu-user (scripts/cross-test.sh)
 "$top/scripts/cross-test.sh" "$root" arm64 || status=1
 "$top/scripts/cross-test.sh" "$root" armhf || status=1

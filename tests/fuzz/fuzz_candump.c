@@ -1,0 +1,103 @@
+/* Fuzz target: the candump log reader on any bytes, with the formatter as its round-trip oracle:
+ * every frame read formats back to a line that parses to the same frame and formats to the
+ * same text; the reader ends, and errors say where. */
+#include <errno.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fuzz.h"
+#include "gripd/candump.h"
+
+static void check_same(const struct candump_frame *a, const struct candump_frame *b, const char *text)
+{
+	FUZZ_CHECK(a->ts_us == b->ts_us && a->id == b->id && a->len == b->len && a->len8_dlc == b->len8_dlc &&
+		   a->fd_flags == b->fd_flags && a->sec_digits == b->sec_digits && a->extended == b->extended &&
+		   a->fd == b->fd && a->remote == b->remote && a->error == b->error && a->dir == b->dir &&
+		   strcmp(a->ifname, b->ifname) == 0,
+		   "'%s' parses to another frame than the one formatted", text);
+	if (!a->remote)
+		FUZZ_CHECK(memcmp(a->data, b->data, a->len) == 0, "'%s': payload differs after the round trip", text);
+}
+
+/* format -> parse -> format of a frame the parser accepted */
+static void round_trip(const struct candump_frame *f)
+{
+	char text[CANDUMP_TEXT_MAX], again[CANDUMP_TEXT_MAX];
+	struct candump_frame back;
+	struct candump_error err;
+	int n, n2, r;
+
+	FUZZ_CHECK(f->len <= CANDUMP_DATA_MAX, "a frame of %u bytes", f->len);
+	FUZZ_CHECK(!f->fd || candump_fd_len_valid(f->len), "an FD frame of %u bytes", f->len);
+	FUZZ_CHECK(f->fd || f->len <= CANDUMP_CLASSIC_MAX, "a classic frame of %u bytes", f->len);
+	n = candump_format(f, text, sizeof(text));
+	FUZZ_CHECK(n > 0 && (size_t)n < sizeof(text), "a frame the parser accepted does not format (%d)", n);
+	FUZZ_CHECK(strlen(text) == (size_t)n, "candump_format returned %d for %zu characters", n, strlen(text));
+	memset(&back, 0xA5, sizeof(back));
+	r = candump_parse(text, (size_t)n, &back, &err);
+	FUZZ_CHECK(r == 0, "the formatted line '%s' does not parse: %d col %u %s", text, r, err.column, err.msg);
+#ifdef GRIPD_FUZZ_TWIN
+	back.ts_us++; /* the twin: a parser off by a microsecond must be caught */
+#endif
+	check_same(f, &back, text);
+	n2 = candump_format(&back, again, sizeof(again));
+	FUZZ_CHECK(n2 == n && memcmp(text, again, (size_t)n) == 0, "'%s' formats back as '%s'", text, again);
+	/* too small a buffer is refused, not overrun */
+	FUZZ_CHECK(candump_format(f, again, (size_t)n) == -ENOSPC, "a buffer of %d bytes for '%s' not refused", n, text);
+}
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+	(void)argc;
+	(void)argv;
+	return 0;
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	struct candump_frame f;
+	struct candump_error err;
+	struct candump_reader rd;
+	uint64_t frames = 0, errors = 0;
+	FILE *fp;
+	int r;
+
+	/* the whole input as one line */
+	memset(&f, 0x5A, sizeof(f));
+	r = candump_parse((const char *)data, size, &f, &err);
+	FUZZ_CHECK(r == 0 || r == CANDUMP_SKIP || r == -EINVAL || r == -ERANGE, "candump_parse returned %d", r);
+	if (r == 0)
+		round_trip(&f);
+	else if (r < 0)
+		FUZZ_CHECK(err.msg[0] != '\0' && err.column >= 1 && err.column <= size + 1,
+			   "error %d at column %u of %zu bytes without a message", r, err.column, size);
+
+	/* the input as a log */
+	if (size == 0)
+		return 0;
+	fp = fmemopen((void *)(uintptr_t)data, size, "r");
+	FUZZ_CHECK(fp != NULL, "fmemopen failed");
+	candump_reader_init(&rd, fp);
+	for (;;) {
+		uint64_t before = rd.line;
+
+		r = candump_read_frame(&rd, &f, &err);
+		if (r == 0)
+			break;
+		FUZZ_CHECK(rd.line > before, "the reader did not move on (line %llu)", (unsigned long long)rd.line);
+		FUZZ_CHECK(rd.line <= size, "line %llu of a %zu-byte log", (unsigned long long)rd.line, size);
+		if (r == 1) {
+			frames++;
+			round_trip(&f);
+		} else {
+			errors++;
+			FUZZ_CHECK(r == -EINVAL || r == -ERANGE || r == -EMSGSIZE, "candump_read_frame returned %d", r);
+			FUZZ_CHECK(err.line == rd.line, "error on line %llu reported as line %llu",
+				   (unsigned long long)rd.line, (unsigned long long)err.line);
+		}
+	}
+	FUZZ_CHECK(frames + errors + rd.skipped <= rd.line, "more results than lines");
+	fclose(fp);
+	return 0;
+}
