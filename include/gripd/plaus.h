@@ -15,6 +15,8 @@ enum plaus_check {
 	PLAUS_WHEELS,         /* each wheel speed against the other three */
 	PLAUS_STEER_SIGN,     /* steering angle's sign against the yaw rate's, steady cornering */
 	PLAUS_BOUNDS,         /* |beta| and Vg within physical bounds, Vg within the wheel speeds */
+	PLAUS_STEER_YAW,      /* the yaw rate the steering predicts (steady state), steady cornering */
+	PLAUS_STUCK,          /* an input frozen while what implies its movement moves */
 	PLAUS_X_MAX,
 	PLAUS_INVALID = -1
 };
@@ -36,6 +38,9 @@ struct plaus_config {
 	double yaw_min_rps;         /* SteerSignMinYawRate=: yaw rate judged for its sign */
 	double beta_max_rad;        /* BetaMax= */
 	double vg_max_mps;          /* VgMax= */
+	double stiff_tol;           /* StiffnessTolerance=: the configured cornering stiffnesses' share of error */
+	double steer_yaw_rel_tol;   /* SteerYawRelTolerance=: steering ratio, compliance and Ackermann */
+	int64_t stuck_us;           /* StuckTime=: an input unchanged this long while its witness moves */
 	int64_t trip_us;            /* TripTime=: failing this long trips a check (bounds: at once) */
 	int64_t clear_us;           /* ClearTime=: passing this long clears it again */
 };
@@ -49,7 +54,41 @@ struct plaus_input {
 	double ax_mps2, ay_mps2;
 	bool steer_ok, wheel_ok[4], yaw_ok, ax_ok, ay_ok;
 	double vg_mps, beta_rad;    /* the estimate */
+	double mu;                  /* the friction estimate (with est_ok) */
 	bool est_ok;                /* the filter ran and updated (not held, not low speed) */
+	/* what the observer learned (observer_learned_get), with sds: */
+	double yaw_zero_rps, yaw_zero_sd_rps;       /* the yaw-rate sensor's zero */
+	double steer_zero_rad, steer_zero_sd_rad;   /* the steering-wheel angle's zero */
+};
+
+/* The car as configured ([Vehicle]): what the steady-state single-track
+ * relation needs. */
+struct plaus_vehicle {
+	double track_m;             /* rear track */
+	double l1_m, l2_m;          /* CG to the front and to the rear axle */
+	double mass_kg;
+	double steering_ratio;      /* steering-wheel angle / road-wheel angle */
+	double c_front_npr, c_rear_npr; /* cornering stiffness per tyre, N/rad */
+};
+
+/* The inputs the frozen-value check watches, each against a witness: a
+ * signal whose movement implies this one's. */
+enum plaus_frozen {
+	PLAUS_FZ_YAW = 0,           /* witness: the rear wheels' speed difference / track */
+	PLAUS_FZ_AY,                /* witness: v r */
+	PLAUS_FZ_AX,                /* witness: the wheels' dv/dt */
+	PLAUS_FZ_STEER,             /* witness: the steering angle v, r and ay imply */
+	PLAUS_FZ_WHEEL_FL,          /* witness of each wheel: the mean of the other three */
+	PLAUS_FZ_WHEEL_FR,
+	PLAUS_FZ_WHEEL_RL,
+	PLAUS_FZ_WHEEL_RR,
+	PLAUS_FZ_N
+};
+
+struct plaus_frozen_state {
+	double value;               /* the input's last value (bit-identical repeats count) */
+	int64_t since_us;           /* when it last changed; INT64_MIN: not watched */
+	double w_lo, w_hi;          /* the witness's range since then */
 };
 
 struct plaus_counters {
@@ -67,9 +106,16 @@ struct plaus_state {
 /* Caller storage; plaus_init fills it. */
 struct plaus {
 	struct plaus_config cfg;
-	double track_m;             /* rear track, m ([Vehicle] Track=) */
+	struct plaus_vehicle veh;
+	double k_lo, k_hi;          /* understeer gradient's band, road-wheel rad per m/s^2 */
+	double k_nom;               /* ... as configured */
 	struct plaus_state st[PLAUS_X_MAX];
 	double yaw_lp_rps;          /* yaw rate low-passed (steadiness, transient allowance) */
+	double steer_lp_rad;        /* steering angle low-passed over the same time */
+	double w_lp[PLAUS_FZ_N];    /* the witnesses, low-passed */
+	double v_lp_mps;            /* the median wheel speed low-passed (the ax witness) */
+	bool w_have;                /* the witnesses have been seeded */
+	struct plaus_frozen_state fz[PLAUS_FZ_N];
 	int64_t last_us;            /* previous step; INT64_MIN: none yet */
 	struct plaus_counters n;
 };
@@ -79,8 +125,8 @@ void plaus_config_defaults(struct plaus_config *ret);
 /* 0, or -EINVAL with *ret_field naming the first bad field's key. */
 int plaus_config_validate(const struct plaus_config *c, const char **ret_field);
 
-/* 0, or -EINVAL (bad config or track; *p untouched). */
-int plaus_init(struct plaus *p, const struct plaus_config *c, double track_m);
+/* 0, or -EINVAL (bad config or vehicle; *p untouched). */
+int plaus_init(struct plaus *p, const struct plaus_config *c, const struct plaus_vehicle *veh);
 
 /* One step at t_us: returns the tripped checks, bit (1u << enum plaus_check). */
 uint32_t plaus_step(struct plaus *p, const struct plaus_input *in, int64_t t_us);

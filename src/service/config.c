@@ -1144,6 +1144,8 @@ static const struct field plaus_fields[] = {
 	{ "SteerSignMinYawRate", offsetof(struct plaus_config, yaw_min_rps), F_REAL, 0.0, 10.0 },
 	{ "BetaMax", offsetof(struct plaus_config, beta_max_rad), F_REAL, 0.001, 1.6 },
 	{ "VgMax", offsetof(struct plaus_config, vg_max_mps), F_REAL, 1.0, 200.0 },
+	{ "StiffnessTolerance", offsetof(struct plaus_config, stiff_tol), F_REAL, 0.0, 0.9 },
+	{ "SteerYawRelTolerance", offsetof(struct plaus_config, steer_yaw_rel_tol), F_REAL, 0.0, 10.0 },
 };
 
 /* A double key into a struct of doubles (read_field writes gd_real). */
@@ -1171,6 +1173,8 @@ static int read_plausibility(struct reader *r)
 		k = get_timespan(r, sec, "TripTime", 0, &p->trip_us);
 	if (k == 0 || k == -ENOENT)
 		k = get_timespan(r, sec, "ClearTime", 0, &p->clear_us);
+	if (k == 0 || k == -ENOENT)
+		k = get_timespan(r, sec, "StuckTime", 0, &p->stuck_us);
 	return k == -ENOENT ? 0 : k;
 }
 

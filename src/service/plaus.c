@@ -13,11 +13,37 @@
  * its sign at once must not pass for a transient */
 #define TRANSIENT_MAX_MPS2 3.0
 
+/* steering against the yaw rate (docs/daemon.md): */
+#define STEER_ZERO_MAX_RAD 0.087 /* a steering-wheel angle's zero as fitted: within 5 deg
+                                    (toe alignment +-0.2 deg at the road wheel, 3 deg at the
+                                    wheel, and the sensor's end-of-line calibration) */
+#define STEER_ZERO_KNOWN_RAD 0.01 /* a learned zero with this sd or less is used as known */
+#define STEER_NOISE_RAD 0.02     /* the steering angle's noise and resolution at the wheel */
+#define YAW_ZERO_KNOWN_RPS 0.005 /* a learned yaw-rate zero with this sd or less is used as known */
+#define YAW_NOISE_RPS 0.01       /* the yaw rate's noise after the check's debounce */
+#define STEER_STEADY_RAD 0.1     /* steady: the steering within this (plus 10 %) of its low pass */
+#define STEER_AY_MAX_MPS2 4.0    /* linear tyres: |ay| within 0.4 g */
+
+/* the frozen-value check's witnesses: low-passed over this time, and how
+ * far each must move while its input repeats one value (docs/daemon.md) */
+#define WITNESS_TAU_S 0.2
+static const double witness_move[PLAUS_FZ_N] = {
+	[PLAUS_FZ_YAW] = 0.03,       /* rad/s: 170 steps of 0.01 deg/s */
+	[PLAUS_FZ_AY] = 0.5,         /* m/s^2: 500 steps of 0.001 */
+	[PLAUS_FZ_AX] = 0.5,         /* m/s^2 */
+	[PLAUS_FZ_STEER] = 0.05,     /* rad at the wheel: 29 steps of 0.1 deg */
+	[PLAUS_FZ_WHEEL_FL] = 1.0,   /* m/s: 120 steps of 0.03 km/h */
+	[PLAUS_FZ_WHEEL_FR] = 1.0,
+	[PLAUS_FZ_WHEEL_RL] = 1.0,
+	[PLAUS_FZ_WHEEL_RR] = 1.0,
+};
+
 enum verdict { V_SKIP, V_PASS, V_FAIL };
 
 static const char *const check_names[PLAUS_X_MAX] = {
 	[PLAUS_YAW_WHEELS] = "yaw_wheels", [PLAUS_YAW_AY] = "yaw_ay", [PLAUS_WHEELS] = "wheels",
 	[PLAUS_STEER_SIGN] = "steer_sign", [PLAUS_BOUNDS] = "bounds",
+	[PLAUS_STEER_YAW] = "steer_yaw", [PLAUS_STUCK] = "stuck",
 };
 
 const char *plaus_check_name(enum plaus_check c)
@@ -63,6 +89,15 @@ void plaus_config_defaults(struct plaus_config *ret)
 	ret->beta_max_rad = 0.26;
 	/* 300 km/h */
 	ret->vg_max_mps = 83.3;
+	/* a user's cornering stiffnesses, from a tyre's data sheet or a guess
+	 * by class, are off by up to 15 % (docs/model.md) */
+	ret->stiff_tol = 0.15;
+	/* a rack's ratio varies by some per cent over its travel, compliance
+	 * and roll steer move the road-wheel angle by a few per cent more */
+	ret->steer_yaw_rel_tol = 0.1;
+	/* a real sensor at speed never repeats its raw value for 1 s while what
+	 * implies its movement moves by many of its steps */
+	ret->stuck_us = 1000000;
 	ret->trip_us = 300000;  /* longer than any transient of gripsim's manoeuvres (docs/daemon.md) */
 	ret->clear_us = 1000000;
 }
@@ -86,6 +121,8 @@ int plaus_config_validate(const struct plaus_config *c, const char **ret_field)
 		{ "SteerSignMinYawRate", c->yaw_min_rps, 0.0, 10.0 },
 		{ "BetaMax", c->beta_max_rad, 0.001, 1.6 },
 		{ "VgMax", c->vg_max_mps, 1.0, 200.0 },
+		{ "StiffnessTolerance", c->stiff_tol, 0.0, 0.9 },
+		{ "SteerYawRelTolerance", c->steer_yaw_rel_tol, 0.0, 10.0 },
 	};
 	size_t i;
 
@@ -95,23 +132,46 @@ int plaus_config_validate(const struct plaus_config *c, const char **ret_field)
 				*ret_field = f[i].key;
 			return -EINVAL;
 		}
-	if (c->trip_us < 0 || c->clear_us < 0) {
+	if (c->trip_us < 0 || c->clear_us < 0 || c->stuck_us < 0) {
 		if (ret_field)
-			*ret_field = c->trip_us < 0 ? "TripTime" : "ClearTime";
+			*ret_field = c->trip_us < 0 ? "TripTime" : c->clear_us < 0 ? "ClearTime" : "StuckTime";
 		return -EINVAL;
 	}
 	return 0;
 }
 
-int plaus_init(struct plaus *p, const struct plaus_config *c, double track_m)
+static bool positive(double x)
+{
+	return x > 0.0 && isfinite(x);
+}
+
+/* The understeer gradient of the linear single-track car, road-wheel rad
+ * per m/s^2, with its axles' stiffnesses scaled by a and b. */
+static double understeer(const struct plaus_vehicle *v, double a, double b)
+{
+	double l = v->l1_m + v->l2_m;
+
+	return v->mass_kg / l * (v->l2_m / (2.0 * a * v->c_front_npr) - v->l1_m / (2.0 * b * v->c_rear_npr));
+}
+
+int plaus_init(struct plaus *p, const struct plaus_config *c, const struct plaus_vehicle *veh)
 {
 	int i;
 
-	if (plaus_config_validate(c, NULL) < 0 || !(track_m > 0.0 && isfinite(track_m)))
+	if (plaus_config_validate(c, NULL) < 0 || !positive(veh->track_m) || !positive(veh->l1_m) ||
+	    !positive(veh->l2_m) || !positive(veh->mass_kg) || !positive(veh->steering_ratio) ||
+	    !positive(veh->c_front_npr) || !positive(veh->c_rear_npr))
 		return -EINVAL;
 	memset(p, 0, sizeof(*p));
 	p->cfg = *c;
-	p->track_m = track_m;
+	p->veh = *veh;
+	/* the band over both axles' stiffness errors: least understeer with a
+	 * stiff front and a soft rear, most with the opposite */
+	p->k_nom = understeer(veh, 1.0, 1.0);
+	p->k_lo = understeer(veh, 1.0 + c->stiff_tol, 1.0 - c->stiff_tol);
+	p->k_hi = understeer(veh, 1.0 - c->stiff_tol, 1.0 + c->stiff_tol);
+	for (i = 0; i < PLAUS_FZ_N; i++)
+		p->fz[i].since_us = INT64_MIN;
 	for (i = 0; i < PLAUS_X_MAX; i++) {
 		p->st[i].fail_since_us = INT64_MIN;
 		p->st[i].pass_since_us = INT64_MIN;
@@ -142,6 +202,57 @@ static double wheel_median(const double w[4])
 	return 0.5 * (a[1] + a[2]);
 }
 
+static double clampd(double x, double lim)
+{
+	return x > lim ? lim : x < -lim ? -lim : x;
+}
+
+/* The yaw rate the steering predicts in a steady turn of the linear
+ * single-track car, r = v delta / (L + K v^2), over the band of the steering
+ * zero's and the understeer gradient's honest errors, widened by the steering
+ * ratio's share and the yaw rate's zero and noise; judged only cornering
+ * steadily with linear tyres (docs/daemon.md). */
+static enum verdict steer_yaw(const struct plaus *p, const struct plaus_input *in, double v)
+{
+	const struct plaus_config *c = &p->cfg;
+	const struct plaus_vehicle *veh = &p->veh;
+	double l = veh->l1_m + veh->l2_m, r = in->yaw_rate_rps, sw = in->steer_wheel_rad;
+	double zero = 0.0, zero_tol = STEER_ZERO_MAX_RAD, yzero = 0.0, ytol = c->yaw_tol_rps;
+	double d[2], k[2] = { p->k_lo, p->k_hi }, lo = INFINITY, hi = -INFINITY;
+	int i, j;
+
+	/* linear tyres: below 0.4 g (a dry road's tyre is linear to about half
+	 * its grip); the friction estimate is no gate, a wrong steering angle
+	 * drags it down */
+	if (!(fabs(in->ay_mps2) <= STEER_AY_MAX_MPS2) || fabs(r - p->yaw_lp_rps) > STEADY_SHARE * fabs(r) + YAW_NOISE_RPS ||
+	    fabs(sw - p->steer_lp_rad) > STEER_STEADY_RAD + 0.1 * fabs(sw))
+		return V_SKIP;
+	/* near the critical speed of an oversteering band the relation has no bound */
+	if (l + (k[0] < k[1] ? k[0] : k[1]) * v * v < 0.5 * l)
+		return V_SKIP;
+	if (in->steer_zero_sd_rad <= STEER_ZERO_KNOWN_RAD) {
+		zero = clampd(in->steer_zero_rad, STEER_ZERO_MAX_RAD);
+		zero_tol = 3.0 * in->steer_zero_sd_rad;
+	}
+	if (in->yaw_zero_sd_rps <= YAW_ZERO_KNOWN_RPS) {
+		yzero = clampd(in->yaw_zero_rps, c->yaw_tol_rps);
+		ytol = 3.0 * in->yaw_zero_sd_rps;
+	}
+	d[0] = (sw - zero - zero_tol - STEER_NOISE_RAD) / veh->steering_ratio;
+	d[1] = (sw - zero + zero_tol + STEER_NOISE_RAD) / veh->steering_ratio;
+	for (i = 0; i < 2; i++)
+		for (j = 0; j < 2; j++) {
+			double rp = v * d[i] / (l + k[j] * v * v);
+
+			lo = rp < lo ? rp : lo;
+			hi = rp > hi ? rp : hi;
+		}
+	lo -= c->steer_yaw_rel_tol * fabs(lo) + ytol + YAW_NOISE_RPS;
+	hi += c->steer_yaw_rel_tol * fabs(hi) + ytol + YAW_NOISE_RPS;
+	r -= yzero;
+	return r < lo || r > hi ? V_FAIL : V_PASS;
+}
+
 /* What one step says of each check. v: the median wheel speed. */
 static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 		  enum verdict ret[PLAUS_X_MAX])
@@ -156,8 +267,8 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 		ret[w] = V_SKIP;
 	/* yaw rate against the rear wheels (pure rolling of the unsteered axle) */
 	if (moving && no_slip && in->yaw_ok) {
-		e = fabs(r - (in->wheel_mps[3] - in->wheel_mps[2]) / p->track_m);
-		tol = c->yaw_tol_rps + c->yaw_rel_tol * fabs(r) + c->radius_tol * v / p->track_m;
+		e = fabs(r - (in->wheel_mps[3] - in->wheel_mps[2]) / p->veh.track_m);
+		tol = c->yaw_tol_rps + c->yaw_rel_tol * fabs(r) + c->radius_tol * v / p->veh.track_m;
 		ret[PLAUS_YAW_WHEELS] = e > tol ? V_FAIL : V_PASS;
 	}
 	/* ay = v (r + dbeta/dt); the transient term is allowed for by how far the
@@ -173,7 +284,7 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 	if (moving && no_slip && in->yaw_ok) {
 		double med = wheel_median(in->wheel_mps);
 
-		tol = c->wheel_tol_mps + c->wheel_rel_tol * med + 0.5 * p->track_m * fabs(r);
+		tol = c->wheel_tol_mps + c->wheel_rel_tol * med + 0.5 * p->veh.track_m * fabs(r);
 		ret[PLAUS_WHEELS] = V_PASS;
 		for (w = 0; w < 4; w++)
 			if (fabs(in->wheel_mps[w] - med) > tol)
@@ -184,6 +295,8 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 	    fabs(in->steer_wheel_rad) >= c->steer_min_rad &&
 	    fabs(r - p->yaw_lp_rps) <= STEADY_SHARE * fabs(r))
 		ret[PLAUS_STEER_SIGN] = (in->steer_wheel_rad > 0.0) != (r > 0.0) ? V_FAIL : V_PASS;
+	if (moving && no_slip && in->yaw_ok && in->steer_ok && in->ay_ok && in->est_ok)
+		ret[PLAUS_STEER_YAW] = steer_yaw(p, in, v);
 	/* the estimate's bounds; Vg within the wheel speeds while they roll */
 	if (in->est_ok) {
 		bool bad = !(fabs(in->beta_rad) <= c->beta_max_rad) ||
@@ -234,11 +347,75 @@ static void debounce(struct plaus *p, int i, enum verdict v, int64_t t_us)
 		p->n.tripped_steps[i]++;
 }
 
+/* The frozen-value check: each input against its witness, low-passed
+ * (WITNESS_TAU_S). An input that has repeated one value (bit-identical:
+ * the same raw value decodes to the same number) for StuckTime= while its
+ * witness moved by witness_move[] fails; only at speed. */
+static enum verdict frozen(struct plaus *p, const struct plaus_input *in, double v, bool moving,
+			   double dt_s, int64_t t_us)
+{
+	const struct plaus_vehicle *veh = &p->veh;
+	double x[PLAUS_FZ_N], w[PLAUS_FZ_N], a = dt_s / WITNESS_TAU_S, v_lp;
+	bool ok[PLAUS_FZ_N], any = false, fail = false;
+	int i, k;
+
+	a = a < 1.0 ? a : 1.0;
+	v_lp = p->w_have ? p->v_lp_mps + a * (v - p->v_lp_mps) : v;
+	x[PLAUS_FZ_YAW] = in->yaw_rate_rps;
+	ok[PLAUS_FZ_YAW] = in->yaw_ok;
+	w[PLAUS_FZ_YAW] = (in->wheel_mps[3] - in->wheel_mps[2]) / veh->track_m;
+	x[PLAUS_FZ_AY] = in->ay_mps2;
+	ok[PLAUS_FZ_AY] = in->ay_ok && in->yaw_ok;
+	w[PLAUS_FZ_AY] = v * in->yaw_rate_rps;
+	x[PLAUS_FZ_AX] = in->ax_mps2;
+	ok[PLAUS_FZ_AX] = in->ax_ok;
+	w[PLAUS_FZ_AX] = p->w_have && dt_s > 0.0 ? (v_lp - p->v_lp_mps) / dt_s : 0.0;
+	x[PLAUS_FZ_STEER] = in->steer_wheel_rad;
+	ok[PLAUS_FZ_STEER] = in->steer_ok && in->yaw_ok && in->ay_ok;
+	w[PLAUS_FZ_STEER] = v > 0.0 ? veh->steering_ratio * ((veh->l1_m + veh->l2_m) * in->yaw_rate_rps / v +
+							    p->k_nom * in->ay_mps2)
+				    : 0.0;
+	for (i = 0; i < 4; i++) {
+		double sum = 0.0;
+
+		for (k = 0; k < 4; k++)
+			sum += k == i ? 0.0 : in->wheel_mps[k];
+		x[PLAUS_FZ_WHEEL_FL + i] = in->wheel_mps[i];
+		ok[PLAUS_FZ_WHEEL_FL + i] = true;
+		w[PLAUS_FZ_WHEEL_FL + i] = sum / 3.0;
+	}
+	for (i = 0; i < PLAUS_FZ_N; i++) {
+		struct plaus_frozen_state *f = &p->fz[i];
+
+		ok[i] = ok[i] && moving && isfinite(x[i]) && isfinite(w[i]);
+		if (!ok[i] || !p->w_have) {
+			p->w_lp[i] = isfinite(w[i]) ? w[i] : 0.0;
+			f->since_us = INT64_MIN;
+			continue;
+		}
+		p->w_lp[i] += a * (w[i] - p->w_lp[i]);
+		any = true;
+		if (f->since_us == INT64_MIN || memcmp(&x[i], &f->value, sizeof(x[i])) != 0) {
+			f->value = x[i];
+			f->since_us = t_us;
+			f->w_lo = f->w_hi = p->w_lp[i];
+			continue;
+		}
+		f->w_lo = p->w_lp[i] < f->w_lo ? p->w_lp[i] : f->w_lo;
+		f->w_hi = p->w_lp[i] > f->w_hi ? p->w_lp[i] : f->w_hi;
+		if (t_us - f->since_us >= p->cfg.stuck_us && f->w_hi - f->w_lo > witness_move[i])
+			fail = true;
+	}
+	p->v_lp_mps = v_lp;
+	p->w_have = true;
+	return fail ? V_FAIL : any ? V_PASS : V_SKIP;
+}
+
 uint32_t plaus_step(struct plaus *p, const struct plaus_input *in, int64_t t_us)
 {
 	enum verdict v[PLAUS_X_MAX];
 	uint32_t bits = 0;
-	double med = all_wheels(in) ? wheel_median(in->wheel_mps) : 0.0;
+	double med = all_wheels(in) ? wheel_median(in->wheel_mps) : 0.0, dt_s, a;
 	int i;
 
 	if (!p->cfg.enabled)
@@ -250,16 +427,15 @@ uint32_t plaus_step(struct plaus *p, const struct plaus_input *in, int64_t t_us)
 				bits |= 1u << i;
 		return bits;
 	}
-	if (in->yaw_ok && isfinite(in->yaw_rate_rps)) {
-		if (p->last_us == INT64_MIN) {
-			p->yaw_lp_rps = in->yaw_rate_rps;
-		} else {
-			double a = (double)(t_us - p->last_us) * 1e-6 / YAW_LP_TAU_S;
-
-			p->yaw_lp_rps += (a < 1.0 ? a : 1.0) * (in->yaw_rate_rps - p->yaw_lp_rps);
-		}
-	}
+	dt_s = p->last_us == INT64_MIN ? 0.0 : (double)(t_us - p->last_us) * 1e-6;
+	a = dt_s / YAW_LP_TAU_S;
+	a = p->last_us == INT64_MIN || a > 1.0 ? 1.0 : a;
+	if (in->yaw_ok && isfinite(in->yaw_rate_rps))
+		p->yaw_lp_rps += a * (in->yaw_rate_rps - p->yaw_lp_rps);
+	if (in->steer_ok && isfinite(in->steer_wheel_rad))
+		p->steer_lp_rad += a * (in->steer_wheel_rad - p->steer_lp_rad);
 	judge(p, in, med, v);
+	v[PLAUS_STUCK] = frozen(p, in, med, all_wheels(in) && med >= p->cfg.min_speed_mps, dt_s, t_us);
 	for (i = 0; i < PLAUS_X_MAX; i++) {
 		debounce(p, i, v[i], t_us);
 		if (p->st[i].tripped)

@@ -306,9 +306,14 @@ static int monitors_init(struct service *s, const struct gripd_config *c, struct
 {
 	const char *field = NULL;
 	struct config_where w = { 0 };
+	const struct vehicle_params *v = &c->vehicle;
+	struct plaus_vehicle pv = {
+		.track_m = (double)v->track_m, .l1_m = (double)v->l1_m, .l2_m = (double)v->l2_m,
+		.mass_kg = (double)v->mass_kg, .steering_ratio = (double)v->steering_ratio,
+		.c_front_npr = (double)v->c_front_npr, .c_rear_npr = (double)v->c_rear_npr,
+	};
 
-	if (plaus_config_validate(&c->plaus, &field) < 0 ||
-	    plaus_init(&s->plaus, &c->plaus, (double)c->vehicle.track_m) < 0) {
+	if (plaus_config_validate(&c->plaus, &field) < 0 || plaus_init(&s->plaus, &c->plaus, &pv) < 0) {
 		snprintf(w.section, sizeof(w.section), "Plausibility");
 		return config_error_at(c, &w, err, "bad value of %s", field ? field : "Track");
 	}
@@ -613,8 +618,11 @@ static uint32_t monitors_step(struct service *s, const struct observer_input *in
 		[PLAUS_WHEELS] = SERVICE_STATUS_IMPL_WHEELS,
 		[PLAUS_STEER_SIGN] = SERVICE_STATUS_IMPL_STEER,
 		[PLAUS_BOUNDS] = SERVICE_STATUS_OUT_OF_BOUNDS,
+		[PLAUS_STEER_YAW] = SERVICE_STATUS_IMPL_STEER,   /* the steering against the yaw rate */
+		[PLAUS_STUCK] = SERVICE_STATUS_INPUT_DEGRADED,   /* a frozen input is a degraded one */
 	};
 	struct plaus_input p;
+	struct observer_learned l;
 	uint32_t tripped, status = 0;
 	int i;
 
@@ -632,7 +640,13 @@ static uint32_t monitors_step(struct service *s, const struct observer_input *in
 	p.ay_ok = in->ay_valid;
 	p.vg_mps = (double)est->vg_mps;
 	p.beta_rad = (double)est->beta_rad;
+	p.mu = (double)est->mu;
 	p.est_ok = est_ok;
+	observer_learned_get(&s->obs, &l);
+	p.yaw_zero_rps = (double)l.value[OBS_LEARN_YAW_ZERO];
+	p.yaw_zero_sd_rps = (double)l.sd[OBS_LEARN_YAW_ZERO];
+	p.steer_zero_rad = (double)l.value[OBS_LEARN_STEER_ZERO];
+	p.steer_zero_sd_rad = (double)l.sd[OBS_LEARN_STEER_ZERO];
 	tripped = plaus_step(&s->plaus, &p, t_us);
 	for (i = 0; i < PLAUS_X_MAX; i++)
 		if (tripped & (1u << i))

@@ -25,8 +25,10 @@ import sys
 import tempfile
 
 VALID = 1 << 0
-BITS = [(1 << 6, "yaw-wheels"), (1 << 7, "yaw-ay"), (1 << 8, "wheels"),
-        (1 << 9, "steer-sign"), (1 << 10, "bounds"), (1 << 11, "inconsistent")]
+# INPUT_DEGRADED (bit 2) is where a frozen input shows; IMPL_STEER (bit 9):
+# the steering's sign or the yaw rate it predicts
+BITS = [(1 << 2, "input-degraded"), (1 << 6, "yaw-wheels"), (1 << 7, "yaw-ay"), (1 << 8, "wheels"),
+        (1 << 9, "steer"), (1 << 10, "bounds"), (1 << 11, "inconsistent")]
 
 # signal, unit, offset, scale factor, drift rate (per s): magnitudes a real
 # failure produces (an offset of a few sensor resolutions would not matter)

@@ -14,34 +14,76 @@
 #define TRACK_M 1.56
 #define STEP_US 10000
 
-/* A steady left turn: v 20 m/s on a radius of 100 m, everything consistent. */
+/* gripd's default car (vehicle.h): understeer gradient 0.0021 rad per m/s^2 */
+static const struct plaus_vehicle car = {
+	.track_m = TRACK_M, .l1_m = 1.030, .l2_m = 1.607, .mass_kg = 1400.0,
+	.steering_ratio = 15.0, .c_front_npr = 60000.0, .c_rear_npr = 55000.0,
+};
+
+/* A steady left turn: v 20 m/s on a radius of 125 m (ay 3.2 m/s^2),
+ * everything consistent; the steering as the default car's single-track
+ * model has it: 15 (L / R + K ay) = 0.42 rad. */
 static void steady_turn(struct plaus_input *in)
 {
-	double v = 20.0, r = v / 100.0;
+	double v = 20.0, r = v / 125.0;
 
 	memset(in, 0, sizeof(*in));
 	in->yaw_rate_rps = r;
 	in->ay_mps2 = v * r;
 	in->wheel_mps[0] = in->wheel_mps[2] = v - 0.5 * TRACK_M * r;
 	in->wheel_mps[1] = in->wheel_mps[3] = v + 0.5 * TRACK_M * r;
-	in->steer_wheel_rad = 0.5;
+	in->steer_wheel_rad = 0.42;
 	in->vg_mps = v;
 	in->beta_rad = 0.01;
+	in->mu = 1.0;
+	/* nothing learned yet */
+	in->yaw_zero_sd_rps = in->steer_zero_sd_rad = 1.0;
 	in->steer_ok = in->yaw_ok = in->ax_ok = in->ay_ok = in->est_ok = true;
 	in->wheel_ok[0] = in->wheel_ok[1] = in->wheel_ok[2] = in->wheel_ok[3] = true;
 }
 
-/* Run n steps of in from *t; returns the bits of the last. */
-static uint32_t run(struct plaus *p, const struct plaus_input *in, int64_t *t, int n)
+/* Sensor noise of a few resolution steps (no real input repeats its raw
+ * value at speed), far below every check's tolerance; frozen: the inputs
+ * (enum plaus_frozen bits) left without it. */
+static void dither(struct plaus_input *in, int64_t t, unsigned frozen)
+{
+	double d = 1e-4 * (double)((t / STEP_US) % 7 - 3);
+	int w;
+
+	if (!(frozen & (1u << PLAUS_FZ_YAW)))
+		in->yaw_rate_rps += d;
+	if (!(frozen & (1u << PLAUS_FZ_AY)))
+		in->ay_mps2 += 10.0 * d;
+	if (!(frozen & (1u << PLAUS_FZ_AX)))
+		in->ax_mps2 += 10.0 * d;
+	if (!(frozen & (1u << PLAUS_FZ_STEER)))
+		in->steer_wheel_rad += 10.0 * d;
+	for (w = 0; w < 4; w++)
+		if (!(frozen & (1u << (PLAUS_FZ_WHEEL_FL + w))))
+			in->wheel_mps[w] += 10.0 * d;
+}
+
+/* Run n steps of in (dithered, but for the frozen inputs) from *t; returns
+ * the bits of the last. */
+static uint32_t run_frozen(struct plaus *p, const struct plaus_input *in, int64_t *t, int n,
+			   unsigned frozen)
 {
 	uint32_t bits = 0;
 	int i;
 
 	for (i = 0; i < n; i++) {
-		bits = plaus_step(p, in, *t);
+		struct plaus_input d = *in;
+
+		dither(&d, *t, frozen);
+		bits = plaus_step(p, &d, *t);
 		*t += STEP_US;
 	}
 	return bits;
+}
+
+static uint32_t run(struct plaus *p, const struct plaus_input *in, int64_t *t, int n)
+{
+	return run_frozen(p, in, t, n, 0);
 }
 
 static void init(struct plaus *p)
@@ -49,7 +91,7 @@ static void init(struct plaus *p)
 	struct plaus_config c;
 
 	plaus_config_defaults(&c);
-	assert_int_equal(plaus_init(p, &c, TRACK_M), 0);
+	assert_int_equal(plaus_init(p, &c, &car), 0);
 }
 
 static void test_clean_turn_never_trips(void **state)
@@ -63,8 +105,85 @@ static void test_clean_turn_never_trips(void **state)
 	steady_turn(&in);
 	assert_int_equal(run(&p, &in, &t, 1000), 0);
 	assert_int_equal(p.n.trips[PLAUS_YAW_WHEELS] + p.n.trips[PLAUS_YAW_AY] + p.n.trips[PLAUS_WHEELS] +
-				 p.n.trips[PLAUS_STEER_SIGN] + p.n.trips[PLAUS_BOUNDS],
+				 p.n.trips[PLAUS_STEER_SIGN] + p.n.trips[PLAUS_BOUNDS] + p.n.trips[PLAUS_STEER_YAW] +
+				 p.n.trips[PLAUS_STUCK],
 			 0);
+	assert_int_equal(p.n.failed_steps[PLAUS_STEER_YAW] + p.n.failed_steps[PLAUS_STUCK], 0);
+}
+
+/* The steering reads 0.5 rad more at the wheel (more than twice the turn's): the yaw
+ * rate it predicts is far above the measured one once the steering is
+ * steady again; and the unchanged turn passes after ClearTime. */
+static void test_steer_yaw(void **state)
+{
+	struct plaus p;
+	struct plaus_input in, bad;
+	int64_t t = 0;
+
+	(void)state;
+	init(&p);
+	steady_turn(&in);
+	run(&p, &in, &t, 100);
+	bad = in;
+	bad.steer_wheel_rad += 0.5;
+	assert_true(run(&p, &bad, &t, 300) & (1u << PLAUS_STEER_YAW));
+	assert_int_equal(p.n.trips[PLAUS_STEER_YAW], 1);
+	assert_int_equal(p.n.trips[PLAUS_STEER_SIGN], 0);
+	assert_int_equal(run(&p, &in, &t, 300) & (1u << PLAUS_STEER_YAW), 0);
+	/* the twin: a steering 10 % high is within the configured car's band */
+	bad = in;
+	bad.steer_wheel_rad *= 1.1;
+	assert_int_equal(run(&p, &bad, &t, 300) & (1u << PLAUS_STEER_YAW), 0);
+}
+
+/* Speeding up in the 125 m turn: the rear wheels' difference grows while
+ * the yaw rate repeats its value; the same ramp with a live yaw rate passes. */
+static uint32_t ramp(bool freeze_yaw)
+{
+	struct plaus p;
+	struct plaus_input in;
+	int64_t t = 0;
+	uint32_t bits = 0;
+	double r0;
+	int i;
+
+	init(&p);
+	steady_turn(&in);
+	r0 = in.yaw_rate_rps;
+	for (i = 0; i < 300; i++) {
+		double v = 20.0 + 0.02 * i, r = v / 125.0;
+
+		steady_turn(&in);
+		in.yaw_rate_rps = freeze_yaw ? r0 : r;
+		in.ay_mps2 = v * r;
+		in.wheel_mps[0] = in.wheel_mps[2] = v - 0.5 * TRACK_M * r;
+		in.wheel_mps[1] = in.wheel_mps[3] = v + 0.5 * TRACK_M * r;
+		in.vg_mps = v;
+		bits |= run_frozen(&p, &in, &t, 1, freeze_yaw ? 1u << PLAUS_FZ_YAW : 0u);
+	}
+	return bits;
+}
+
+static void test_frozen_yaw(void **state)
+{
+	(void)state;
+	assert_true(ramp(true) & (1u << PLAUS_STUCK));
+	assert_int_equal(ramp(false) & (1u << PLAUS_STUCK), 0);
+}
+
+/* A constant input whose witness stands still too (a steady turn at a
+ * steady speed, or a car standing) is no frozen sensor. */
+static void test_frozen_steady_passes(void **state)
+{
+	struct plaus p;
+	struct plaus_input in;
+	int64_t t = 0;
+
+	(void)state;
+	init(&p);
+	steady_turn(&in);
+	assert_int_equal(run_frozen(&p, &in, &t, 500, (1u << PLAUS_FZ_N) - 1u), 0);
+	assert_int_equal(p.n.failed_steps[PLAUS_STUCK], 0);
 }
 
 /* A fault applied from the steady turn: tripped only after TripTime (bounds
@@ -210,9 +329,17 @@ static void test_config(void **state)
 	assert_int_equal(plaus_config_validate(&c, &f), -EINVAL);
 	assert_string_equal(f, "TripTime");
 	plaus_config_defaults(&c);
-	assert_int_equal(plaus_init(&p, &c, 0.0), -EINVAL);
+	{
+		struct plaus_vehicle bad = car;
+
+		bad.track_m = 0.0;
+		assert_int_equal(plaus_init(&p, &c, &bad), -EINVAL);
+		bad = car;
+		bad.c_rear_npr = NAN;
+		assert_int_equal(plaus_init(&p, &c, &bad), -EINVAL);
+	}
 	c.enabled = false;
-	assert_int_equal(plaus_init(&p, &c, TRACK_M), 0);
+	assert_int_equal(plaus_init(&p, &c, &car), 0);
 	{
 		struct plaus_input in;
 		int64_t t = 0;
@@ -232,6 +359,9 @@ int main(void)
 		cmocka_unit_test(test_wheel_stuck),
 		cmocka_unit_test(test_rear_wheel_difference),
 		cmocka_unit_test(test_steer_flip),
+		cmocka_unit_test(test_steer_yaw),
+		cmocka_unit_test(test_frozen_yaw),
+		cmocka_unit_test(test_frozen_steady_passes),
 		cmocka_unit_test(test_bounds_at_once),
 		cmocka_unit_test(test_flicker_does_not_trip),
 		cmocka_unit_test(test_skipped),
