@@ -183,7 +183,11 @@ def main():
             cases = [("ESP_DYN_YAW_RATE", "sign flip", "flip:ESP_DYN_YAW_RATE:%g:%g" % (t0, dur), 0.5, 5.0),
                      ("ESP_WS_RL", "stuck", "stuck:ESP_WS_RL:%g:%g" % (t0, dur), 2.5, 2.0),
                      ("ESP_DYN_AY", "offset +2", "offset:ESP_DYN_AY:%g:2:%g" % (t0, dur), 0.5, 2.0),
-                     ("ESP_DYN_AY", "drift 0.5/s", "drift:ESP_DYN_AY:%g:0.5:%g" % (t0, dur), 4.0, 3.0)]
+                     ("ESP_DYN_AY", "drift 0.5/s", "drift:ESP_DYN_AY:%g:0.5:%g" % (t0, dur), 4.0, 3.0),
+                     # the steering against the yaw rate (measured 0.69 s, 1.52 s)
+                     ("ESP_STR_SWA", "offset +30", "offset:ESP_STR_SWA:%g:30:%g" % (t0, dur), 1.5, 3.0),
+                     # a frozen yaw rate in the circle (measured 7.61 s, 0.97 s)
+                     ("ESP_DYN_YAW_RATE", "stuck", "stuck:ESP_DYN_YAW_RATE:%g:%g" % (t0, dur), 9.0, 2.0)]
         else:
             cases = [(sig, label, spec, None, None) for sig, _u, off, sc, rate in SIGNALS
                      for label, spec in faults_for(sig, off, sc, rate, t0, dur)]
