@@ -54,7 +54,6 @@ struct plaus_input {
 	double ax_mps2, ay_mps2;
 	bool steer_ok, wheel_ok[4], yaw_ok, ax_ok, ay_ok;
 	double vg_mps, beta_rad;    /* the estimate */
-	double mu;                  /* the friction estimate (with est_ok) */
 	bool est_ok;                /* the filter ran and updated (not held, not low speed) */
 	/* what the observer learned (observer_learned_get), with sds: */
 	double yaw_zero_rps, yaw_zero_sd_rps;       /* the yaw-rate sensor's zero */

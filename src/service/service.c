@@ -640,7 +640,6 @@ static uint32_t monitors_step(struct service *s, const struct observer_input *in
 	p.ay_ok = in->ay_valid;
 	p.vg_mps = (double)est->vg_mps;
 	p.beta_rad = (double)est->beta_rad;
-	p.mu = (double)est->mu;
 	p.est_ok = est_ok;
 	observer_learned_get(&s->obs, &l);
 	p.yaw_zero_rps = (double)l.value[OBS_LEARN_YAW_ZERO];

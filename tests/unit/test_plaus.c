@@ -20,26 +20,31 @@ static const struct plaus_vehicle car = {
 	.steering_ratio = 15.0, .c_front_npr = 60000.0, .c_rear_npr = 55000.0,
 };
 
-/* A steady left turn: v 20 m/s on a radius of 125 m (ay 3.2 m/s^2),
- * everything consistent; the steering as the default car's single-track
- * model has it: 15 (L / R + K ay) = 0.42 rad. */
-static void steady_turn(struct plaus_input *in)
+/* A steady left turn at v on radius, everything consistent; the steering
+ * as the car's linear single-track model has it: ratio (L / R + K ay). */
+static void turn(struct plaus_input *in, double v, double radius)
 {
-	double v = 20.0, r = v / 125.0;
+	double r = v / radius, l = car.l1_m + car.l2_m;
+	double k = car.mass_kg / l * (car.l2_m / (2.0 * car.c_front_npr) - car.l1_m / (2.0 * car.c_rear_npr));
 
 	memset(in, 0, sizeof(*in));
 	in->yaw_rate_rps = r;
 	in->ay_mps2 = v * r;
 	in->wheel_mps[0] = in->wheel_mps[2] = v - 0.5 * TRACK_M * r;
 	in->wheel_mps[1] = in->wheel_mps[3] = v + 0.5 * TRACK_M * r;
-	in->steer_wheel_rad = 0.42;
+	in->steer_wheel_rad = car.steering_ratio * (l / radius + k * v * r);
 	in->vg_mps = v;
 	in->beta_rad = 0.01;
-	in->mu = 1.0;
 	/* nothing learned yet */
 	in->yaw_zero_sd_rps = in->steer_zero_sd_rad = 1.0;
 	in->steer_ok = in->yaw_ok = in->ax_ok = in->ay_ok = in->est_ok = true;
 	in->wheel_ok[0] = in->wheel_ok[1] = in->wheel_ok[2] = in->wheel_ok[3] = true;
+}
+
+/* 20 m/s on 125 m: ay 3.2 m/s^2, steering 0.42 rad */
+static void steady_turn(struct plaus_input *in)
+{
+	turn(in, 20.0, 125.0);
 }
 
 /* Sensor noise of a few resolution steps (no real input repeats its raw
@@ -109,6 +114,10 @@ static void test_clean_turn_never_trips(void **state)
 				 p.n.trips[PLAUS_STUCK],
 			 0);
 	assert_int_equal(p.n.failed_steps[PLAUS_STEER_YAW] + p.n.failed_steps[PLAUS_STUCK], 0);
+	/* every input constant, and so its witness (a steady turn at a steady
+	 * speed): no frozen sensor */
+	assert_int_equal(run_frozen(&p, &in, &t, 500, (1u << PLAUS_FZ_N) - 1u), 0);
+	assert_int_equal(p.n.failed_steps[PLAUS_STUCK], 0);
 }
 
 /* The steering reads 0.5 rad more at the wheel (more than twice the turn's): the yaw
@@ -151,14 +160,9 @@ static uint32_t ramp(bool freeze_yaw)
 	steady_turn(&in);
 	r0 = in.yaw_rate_rps;
 	for (i = 0; i < 300; i++) {
-		double v = 20.0 + 0.02 * i, r = v / 125.0;
-
-		steady_turn(&in);
-		in.yaw_rate_rps = freeze_yaw ? r0 : r;
-		in.ay_mps2 = v * r;
-		in.wheel_mps[0] = in.wheel_mps[2] = v - 0.5 * TRACK_M * r;
-		in.wheel_mps[1] = in.wheel_mps[3] = v + 0.5 * TRACK_M * r;
-		in.vg_mps = v;
+		turn(&in, 20.0 + 0.02 * i, 125.0);
+		if (freeze_yaw)
+			in.yaw_rate_rps = r0;
 		bits |= run_frozen(&p, &in, &t, 1, freeze_yaw ? 1u << PLAUS_FZ_YAW : 0u);
 	}
 	return bits;
@@ -169,21 +173,6 @@ static void test_frozen_yaw(void **state)
 	(void)state;
 	assert_true(ramp(true) & (1u << PLAUS_STUCK));
 	assert_int_equal(ramp(false) & (1u << PLAUS_STUCK), 0);
-}
-
-/* A constant input whose witness stands still too (a steady turn at a
- * steady speed, or a car standing) is no frozen sensor. */
-static void test_frozen_steady_passes(void **state)
-{
-	struct plaus p;
-	struct plaus_input in;
-	int64_t t = 0;
-
-	(void)state;
-	init(&p);
-	steady_turn(&in);
-	assert_int_equal(run_frozen(&p, &in, &t, 500, (1u << PLAUS_FZ_N) - 1u), 0);
-	assert_int_equal(p.n.failed_steps[PLAUS_STUCK], 0);
 }
 
 /* A fault applied from the steady turn: tripped only after TripTime (bounds
@@ -361,7 +350,6 @@ int main(void)
 		cmocka_unit_test(test_steer_flip),
 		cmocka_unit_test(test_steer_yaw),
 		cmocka_unit_test(test_frozen_yaw),
-		cmocka_unit_test(test_frozen_steady_passes),
 		cmocka_unit_test(test_bounds_at_once),
 		cmocka_unit_test(test_flicker_does_not_trip),
 		cmocka_unit_test(test_skipped),
