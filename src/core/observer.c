@@ -657,15 +657,32 @@ static void grid_time(struct observer *o, gd_real dt)
 }
 
 /* The UKF's consider state mu at the grid's mean and variance; its cross
- * covariances keep their correlation coefficients. */
+ * covariances keep their correlation coefficients.  The variance is capped
+ * so that the sigma points, gamma sds either side of the mean, stay above
+ * the friction in use less its margin (the grid's own floor): no road below
+ * it could carry the measured acceleration, and a sigma point there
+ * saturates every tyre at once and drags the predicted force down, which
+ * the filter makes up with slip.  Measured on a random car braking gently
+ * in a 0.27 g bend at 100 km/h: without the cap beta drifted 1.8 deg and
+ * the grid read the slip error as saturation (mu 0.18, declared
+ * observable, on a dry road); with mu held at the truth the same run was
+ * within 0.07 deg. */
 static void mu_to_ukf(struct observer *o)
 {
 	struct ukf *u = &o->ukf;
 	const int nx = o->nx;
 	gd_real v_old = u->p[OBS_ST_MU * nx + OBS_ST_MU];
 	gd_real v_new = o->mu_grid.sd * o->mu_grid.sd;
+	gd_real lb = o->mu_used_mps2 / VEHICLE_G_MPS2 - o->tun.mu_used_margin, room;
 	int i;
 
+	if (lb < o->tun.mu_min)
+		lb = o->tun.mu_min;
+	room = (o->mu_grid.mean - lb) / u->gamma;
+	if (room < GD_R(0.0))
+		room = GD_R(0.0);
+	if (v_new > room * room)
+		v_new = room * room;
 	if (v_new < GD_R(1e-8))
 		v_new = GD_R(1e-8);
 	if (v_old > GD_R(0.0)) {
