@@ -17,6 +17,7 @@ enum plaus_check {
 	PLAUS_BOUNDS,         /* |beta| and Vg within physical bounds, Vg within the wheel speeds */
 	PLAUS_STEER_YAW,      /* the yaw rate the steering predicts (steady state), steady cornering */
 	PLAUS_STUCK,          /* an input frozen while what implies its movement moves */
+	PLAUS_YAW_JOINT,      /* the yaw rate beyond half the tolerance of each of the three above */
 	PLAUS_X_MAX,
 	PLAUS_INVALID = -1
 };

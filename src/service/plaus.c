@@ -22,6 +22,7 @@
 #define YAW_ZERO_KNOWN_RPS 0.005 /* a learned yaw-rate zero with this sd or less is used as known */
 #define YAW_NOISE_RPS 0.01       /* the yaw rate's noise after the check's debounce */
 #define STEER_STEADY_RAD 0.1     /* steady: the steering within this (plus 10 %) of its low pass */
+#define JOINT_SHARE 0.5          /* the yaw rate against all three witnesses at once */
 #define STEER_AY_MAX_MPS2 4.0    /* linear tyres: |ay| within 0.4 g */
 
 /* the frozen-value check's witnesses: low-passed over this time, and how
@@ -43,7 +44,7 @@ enum verdict { V_SKIP, V_PASS, V_FAIL };
 static const char *const check_names[PLAUS_X_MAX] = {
 	[PLAUS_YAW_WHEELS] = "yaw_wheels", [PLAUS_YAW_AY] = "yaw_ay", [PLAUS_WHEELS] = "wheels",
 	[PLAUS_STEER_SIGN] = "steer_sign", [PLAUS_BOUNDS] = "bounds",
-	[PLAUS_STEER_YAW] = "steer_yaw", [PLAUS_STUCK] = "stuck",
+	[PLAUS_STEER_YAW] = "steer_yaw", [PLAUS_STUCK] = "stuck", [PLAUS_YAW_JOINT] = "yaw_joint",
 };
 
 const char *plaus_check_name(enum plaus_check c)
@@ -212,7 +213,7 @@ static double clampd(double x, double lim)
  * zero's and the understeer gradient's honest errors, widened by the steering
  * ratio's share and the yaw rate's zero and noise; judged only cornering
  * steadily with linear tyres (docs/daemon.md). */
-static enum verdict steer_yaw(const struct plaus *p, const struct plaus_input *in, double v)
+static enum verdict steer_yaw(const struct plaus *p, const struct plaus_input *in, double v, double *ret_z)
 {
 	const struct plaus_config *c = &p->cfg;
 	const struct plaus_vehicle *veh = &p->veh;
@@ -250,6 +251,7 @@ static enum verdict steer_yaw(const struct plaus *p, const struct plaus_input *i
 	lo -= c->steer_yaw_rel_tol * fabs(lo) + ytol + YAW_NOISE_RPS;
 	hi += c->steer_yaw_rel_tol * fabs(hi) + ytol + YAW_NOISE_RPS;
 	r -= yzero;
+	*ret_z = (r - 0.5 * (lo + hi)) / (0.5 * (hi - lo));
 	return r < lo || r > hi ? V_FAIL : V_PASS;
 }
 
@@ -260,7 +262,7 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 	const struct plaus_config *c = &p->cfg;
 	bool wheels = all_wheels(in), moving = wheels && v >= c->min_speed_mps;
 	bool no_slip = in->ax_ok && fabs(in->ax_mps2) <= c->ax_max_mps2;
-	double r = in->yaw_rate_rps, e, tol;
+	double r = in->yaw_rate_rps, e, tol, z[3] = { 0.0, 0.0, 0.0 };
 	int w;
 
 	for (w = 0; w < PLAUS_X_MAX; w++)
@@ -270,6 +272,7 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 		e = fabs(r - (in->wheel_mps[3] - in->wheel_mps[2]) / p->veh.track_m);
 		tol = c->yaw_tol_rps + c->yaw_rel_tol * fabs(r) + c->radius_tol * v / p->veh.track_m;
 		ret[PLAUS_YAW_WHEELS] = e > tol ? V_FAIL : V_PASS;
+		z[0] = (r - (in->wheel_mps[3] - in->wheel_mps[2]) / p->veh.track_m) / tol;
 	}
 	/* ay = v (r + dbeta/dt); the transient term is allowed for by how far the
 	 * yaw rate moved within the low pass's time */
@@ -279,6 +282,7 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 		tol = c->ay_tol_mps2 + c->ay_rel_tol * fabs(v * r) +
 		      (tol < TRANSIENT_MAX_MPS2 ? tol : TRANSIENT_MAX_MPS2);
 		ret[PLAUS_YAW_AY] = e > tol ? V_FAIL : V_PASS;
+		z[1] = (v * r - in->ay_mps2) / tol;
 	}
 	/* each wheel against the median, allowing half the track's yaw spread */
 	if (moving && no_slip && in->yaw_ok) {
@@ -296,7 +300,16 @@ static void judge(const struct plaus *p, const struct plaus_input *in, double v,
 	    fabs(r - p->yaw_lp_rps) <= STEADY_SHARE * fabs(r))
 		ret[PLAUS_STEER_SIGN] = (in->steer_wheel_rad > 0.0) != (r > 0.0) ? V_FAIL : V_PASS;
 	if (moving && no_slip && in->yaw_ok && in->steer_ok && in->ay_ok && in->est_ok)
-		ret[PLAUS_STEER_YAW] = steer_yaw(p, in, v);
+		ret[PLAUS_STEER_YAW] = steer_yaw(p, in, v, &z[2]);
+	/* the yaw rate against its three witnesses at once: each one's errors
+	 * (the rear radii, the road's bank and the body's roll, the steering's
+	 * zero and the stiffnesses) have their own causes, so all three beyond
+	 * JOINT_SHARE of their tolerance on the same side is the yaw rate's */
+	if (ret[PLAUS_YAW_WHEELS] != V_SKIP && ret[PLAUS_YAW_AY] != V_SKIP && ret[PLAUS_STEER_YAW] != V_SKIP) {
+		double lo = fmin(z[0], fmin(z[1], z[2])), hi = fmax(z[0], fmax(z[1], z[2]));
+
+		ret[PLAUS_YAW_JOINT] = lo > JOINT_SHARE || hi < -JOINT_SHARE ? V_FAIL : V_PASS;
+	}
 	/* the estimate's bounds; Vg within the wheel speeds while they roll */
 	if (in->est_ok) {
 		bool bad = !(fabs(in->beta_rad) <= c->beta_max_rad) ||

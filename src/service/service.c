@@ -620,6 +620,7 @@ static uint32_t monitors_step(struct service *s, const struct observer_input *in
 		[PLAUS_BOUNDS] = SERVICE_STATUS_OUT_OF_BOUNDS,
 		[PLAUS_STEER_YAW] = SERVICE_STATUS_IMPL_STEER,   /* the steering against the yaw rate */
 		[PLAUS_STUCK] = SERVICE_STATUS_INPUT_DEGRADED,   /* a frozen input is a degraded one */
+		[PLAUS_YAW_JOINT] = SERVICE_STATUS_IMPL_YAW_WHEELS, /* the yaw rate against all its witnesses */
 	};
 	struct plaus_input p;
 	struct observer_learned l;

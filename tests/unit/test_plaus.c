@@ -168,6 +168,33 @@ static uint32_t ramp(bool freeze_yaw)
 	return bits;
 }
 
+/* A yaw rate 5 deg/s high in a 60 m circle at 12 m/s: within the rear
+ * wheels' and ay's tolerances each, but beyond half of each of the three
+ * witnesses' on the same side; 2 deg/s is not. */
+static uint32_t yaw_offset_in_circle(double offset_rps, struct plaus *p)
+{
+	struct plaus_input in;
+	int64_t t = 0;
+
+	init(p);
+	turn(&in, 12.0, 60.0);
+	run(p, &in, &t, 100);
+	in.yaw_rate_rps += offset_rps;
+	return run(p, &in, &t, 300);
+}
+
+static void test_yaw_joint(void **state)
+{
+	struct plaus p;
+
+	(void)state;
+	assert_int_equal(yaw_offset_in_circle(0.087, &p), 1u << PLAUS_YAW_JOINT);
+	assert_int_equal(p.n.failed_steps[PLAUS_YAW_WHEELS] + p.n.failed_steps[PLAUS_YAW_AY] +
+				 p.n.failed_steps[PLAUS_STEER_YAW],
+			 0);
+	assert_int_equal(yaw_offset_in_circle(0.035, &p), 0);
+}
+
 static void test_frozen_yaw(void **state)
 {
 	(void)state;
@@ -350,6 +377,7 @@ int main(void)
 		cmocka_unit_test(test_steer_flip),
 		cmocka_unit_test(test_steer_yaw),
 		cmocka_unit_test(test_frozen_yaw),
+		cmocka_unit_test(test_yaw_joint),
 		cmocka_unit_test(test_bounds_at_once),
 		cmocka_unit_test(test_flicker_does_not_trip),
 		cmocka_unit_test(test_skipped),
