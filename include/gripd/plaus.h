@@ -59,6 +59,7 @@ struct plaus_input {
 	/* what the observer learned (observer_learned_get), with sds: */
 	double yaw_zero_rps, yaw_zero_sd_rps;       /* the yaw-rate sensor's zero */
 	double steer_zero_rad, steer_zero_sd_rad;   /* the steering-wheel angle's zero */
+	double understeer, understeer_sd;           /* the understeer gradient, road-wheel rad per m/s^2 */
 };
 
 /* The car as configured ([Vehicle]): what the steady-state single-track

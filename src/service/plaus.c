@@ -22,6 +22,8 @@
 #define YAW_ZERO_KNOWN_RPS 0.005 /* a learned yaw-rate zero with this sd or less is used as known */
 #define YAW_NOISE_RPS 0.01       /* the yaw rate's noise after the check's debounce */
 #define STEER_STEADY_RAD 0.1     /* steady: the steering within this (plus 10 %) of its low pass */
+#define UNDERSTEER_KNOWN_SHARE 0.1 /* a learned understeer gradient with an sd below this
+                                      share of the configured band narrows it */
 #define JOINT_SHARE 0.5          /* the yaw rate against all three witnesses at once */
 #define STEER_AY_MAX_MPS2 4.0    /* linear tyres: |ay| within 0.4 g */
 
@@ -238,6 +240,17 @@ static enum verdict steer_yaw(const struct plaus *p, const struct plaus_input *i
 	if (in->yaw_zero_sd_rps <= YAW_ZERO_KNOWN_RPS) {
 		yzero = clampd(in->yaw_zero_rps, c->yaw_tol_rps);
 		ytol = 3.0 * in->yaw_zero_sd_rps;
+	}
+	/* the learned understeer gradient narrows the band, never widens it:
+	 * a wrong steering the learning absorbs stays within the configured car */
+	if (isfinite(in->understeer) && in->understeer_sd >= 0.0 &&
+	    in->understeer_sd <= UNDERSTEER_KNOWN_SHARE * (p->k_hi - p->k_lo)) {
+		double a = in->understeer - 3.0 * in->understeer_sd, b = in->understeer + 3.0 * in->understeer_sd;
+
+		if (a < k[1] && b > k[0]) {
+			k[0] = a > k[0] ? a : k[0];
+			k[1] = b < k[1] ? b : k[1];
+		}
 	}
 	d[0] = (sw - zero - zero_tol - STEER_NOISE_RAD) / veh->steering_ratio;
 	d[1] = (sw - zero + zero_tol + STEER_NOISE_RAD) / veh->steering_ratio;

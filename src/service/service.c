@@ -647,6 +647,8 @@ static uint32_t monitors_step(struct service *s, const struct observer_input *in
 	p.yaw_zero_sd_rps = (double)l.sd[OBS_LEARN_YAW_ZERO];
 	p.steer_zero_rad = (double)l.value[OBS_LEARN_STEER_ZERO];
 	p.steer_zero_sd_rad = (double)l.sd[OBS_LEARN_STEER_ZERO];
+	p.understeer = (double)l.value[OBS_LEARN_UNDERSTEER];
+	p.understeer_sd = (double)l.sd[OBS_LEARN_UNDERSTEER];
 	tripped = plaus_step(&s->plaus, &p, t_us);
 	for (i = 0; i < PLAUS_X_MAX; i++)
 		if (tripped & (1u << i))

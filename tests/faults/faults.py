@@ -186,6 +186,8 @@ def main():
                      ("ESP_DYN_AY", "drift 0.5/s", "drift:ESP_DYN_AY:%g:0.5:%g" % (t0, dur), 4.0, 3.0),
                      # the steering against the yaw rate (measured 0.69 s, 1.52 s)
                      ("ESP_STR_SWA", "offset +30", "offset:ESP_STR_SWA:%g:30:%g" % (t0, dur), 1.5, 3.0),
+                     # the yaw rate against its three witnesses (measured 1.20 s, 1.07 s)
+                     ("ESP_DYN_YAW_RATE", "offset +5", "offset:ESP_DYN_YAW_RATE:%g:5:%g" % (t0, dur), 2.0, 2.5),
                      # a frozen yaw rate in the circle (measured 7.61 s, 0.97 s)
                      ("ESP_DYN_YAW_RATE", "stuck", "stuck:ESP_DYN_YAW_RATE:%g:%g" % (t0, dur), 9.0, 2.0)]
         else:

@@ -36,7 +36,7 @@ static void turn(struct plaus_input *in, double v, double radius)
 	in->vg_mps = v;
 	in->beta_rad = 0.01;
 	/* nothing learned yet */
-	in->yaw_zero_sd_rps = in->steer_zero_sd_rad = 1.0;
+	in->yaw_zero_sd_rps = in->steer_zero_sd_rad = in->understeer_sd = 1.0;
 	in->steer_ok = in->yaw_ok = in->ax_ok = in->ay_ok = in->est_ok = true;
 	in->wheel_ok[0] = in->wheel_ok[1] = in->wheel_ok[2] = in->wheel_ok[3] = true;
 }
@@ -143,6 +143,34 @@ static void test_steer_yaw(void **state)
 	bad = in;
 	bad.steer_wheel_rad *= 1.1;
 	assert_int_equal(run(&p, &bad, &t, 300) & (1u << PLAUS_STEER_YAW), 0);
+}
+
+/* A steering 50 % high: within the band of the configured stiffnesses'
+ * 15 % at 20 m/s, but not once the understeer gradient (and the zeros)
+ * are learned. */
+static uint32_t steer_high_learned(bool know_understeer)
+{
+	struct plaus p;
+	struct plaus_input in;
+	int64_t t = 0;
+	double l = car.l1_m + car.l2_m;
+
+	init(&p);
+	steady_turn(&in);
+	in.yaw_zero_sd_rps = 0.001;
+	in.steer_zero_sd_rad = 0.002;
+	in.understeer = car.mass_kg / l * (car.l2_m / (2.0 * car.c_front_npr) - car.l1_m / (2.0 * car.c_rear_npr));
+	in.understeer_sd = know_understeer ? 1e-5 : 1.0;
+	run(&p, &in, &t, 100);
+	in.steer_wheel_rad *= 1.5;
+	return run(&p, &in, &t, 300) & (1u << PLAUS_STEER_YAW);
+}
+
+static void test_steer_yaw_learned(void **state)
+{
+	(void)state;
+	assert_int_equal(steer_high_learned(true), 1u << PLAUS_STEER_YAW);
+	assert_int_equal(steer_high_learned(false), 0);
 }
 
 /* Speeding up in the 125 m turn: the rear wheels' difference grows while
@@ -376,6 +404,7 @@ int main(void)
 		cmocka_unit_test(test_rear_wheel_difference),
 		cmocka_unit_test(test_steer_flip),
 		cmocka_unit_test(test_steer_yaw),
+		cmocka_unit_test(test_steer_yaw_learned),
 		cmocka_unit_test(test_frozen_yaw),
 		cmocka_unit_test(test_yaw_joint),
 		cmocka_unit_test(test_bounds_at_once),
