@@ -69,9 +69,12 @@ mkdir -p "$out" "$corpus"
 if [ "$build_first" -eq 1 ]; then
 	command -v clang >/dev/null || { echo "fuzz: clang is missing (scripts/deps.sh: GRIPD_FUZZ_PKGS)" >&2; exit 1; }
 	echo "fuzz: building the targets in $build" >&2
-	# Debug keeps the asserts; -O1 makes the UKF's steps some five times faster than -O0
+	# Debug keeps the asserts; at -O1 the service target ran a 2 s gripsim
+	# seed in 0.16 s, at -O0 in 2.9 s (one measurement, a loaded machine).
+	# Warnings are not errors here: the gcc variants hold the code to them,
+	# and a warning only clang gives must not keep the fuzzers from running.
 	CC=clang cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_C_FLAGS_DEBUG="-g -O1" \
-		-DGRIPD_SANITIZE=ON -DGRIPD_FUZZ=ON -DGRIPD_WERROR=ON -DGRIPD_HIL=OFF >"$out/configure.log" 2>&1 || { cat "$out/configure.log"; exit 1; }
+		-DGRIPD_SANITIZE=ON -DGRIPD_FUZZ=ON -DGRIPD_WERROR=OFF -DGRIPD_HIL=OFF >"$out/configure.log" 2>&1 || { cat "$out/configure.log"; exit 1; }
 	nice -n 19 cmake --build "$build" -j "$jobs" --target fuzz_all >"$out/build.log" 2>&1 ||
 		{ tail -n 100 "$out/build.log"; exit 1; }
 fi
@@ -81,10 +84,15 @@ fi
 run_one() {
 	local t=$1 dir=$corpus/$1 seeds=$top/tests/fuzz/corpus/${1%_float} rc=0
 	mkdir -p "$dir" "$out/$t"
-	# the DBC seeds run to 127 KB (VW MQB): mutating inputs that long costs
-	# most of the speed and little coverage
+	# The DBC seeds run to 127 KB (VW MQB), the service's and the observer's
+	# to 10-15 KB (seconds of frames or steps): mutating inputs that long
+	# costs most of the speed (the service and the observer ran 14 and 20
+	# inputs a second so) for little coverage.
 	local max_len=()
-	[ "$t" != dbc ] || max_len=(-max_len=16384)
+	case $t in
+	dbc) max_len=(-max_len=16384) ;;
+	service | observer | observer_float) max_len=(-max_len=4096) ;;
+	esac
 	# UBSan and ASan stop at the first report, and LeakSanitizer runs at exit
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 		nice -n 19 "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \

@@ -9,10 +9,30 @@ struct dbc;
 struct gripd_config;
 struct service;
 
-/* libFuzzer's entry points; the replay driver (fuzz_replay.c) calls the same
- * ones, so that every build can run a target over its corpus. */
+/* libFuzzer's entry point; the replay driver (fuzz_replay.c) calls the same
+ * one, so that every build can run a target over its corpus. */
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-int LLVMFuzzerInitialize(int *argc, char ***argv);
+
+/* The binary targets' input, read byte by byte; past its end every byte is 0
+ * (so that any input is a whole one). */
+struct fuzz_reader {
+	const uint8_t *p, *end;
+};
+
+static inline unsigned fuzz_take(struct fuzz_reader *r)
+{
+	return r->p < r->end ? *r->p++ : 0u;
+}
+
+/* little-endian */
+static inline uint32_t fuzz_take_u32(struct fuzz_reader *r)
+{
+	uint32_t v = 0;
+
+	for (int i = 0; i < 4; i++)
+		v |= (uint32_t)fuzz_take(r) << (8 * i);
+	return v;
+}
 
 /* The real DBC files the targets use, parsed once on first use from the
  * source tree and the shared data folder (paths compiled in, overridden by

@@ -47,13 +47,6 @@ static void round_trip(const struct candump_frame *f)
 	FUZZ_CHECK(candump_format(f, again, (size_t)n) == -ENOSPC, "a buffer of %d bytes for '%s' not refused", n, text);
 }
 
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-	(void)argc;
-	(void)argv;
-	return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	struct candump_frame f;

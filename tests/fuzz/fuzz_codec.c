@@ -19,22 +19,13 @@
  * (8 raw bytes each, as doubles) and the payload (up to 64 bytes; the rest
  * of the input).
  */
-struct reader {
-	const uint8_t *p, *end;
-};
-
-static unsigned take(struct reader *r)
-{
-	return r->p < r->end ? *r->p++ : 0u;
-}
-
-static double take_double(struct reader *r)
+static double take_double(struct fuzz_reader *r)
 {
 	uint8_t b[8];
 	double v;
 
 	for (int i = 0; i < 8; i++)
-		b[i] = (uint8_t)take(r);
+		b[i] = (uint8_t)fuzz_take(r);
 	memcpy(&v, b, sizeof(v));
 	return v;
 }
@@ -44,21 +35,21 @@ static const double scales[] = { 1, 0.1, 0.01, 0.001, 0.5, 0.25, 0.0625, 2, 10, 
 static const double offsets[] = { 0, -327.68, -100, 40, -0.5, 1, -2048, 1e6, -40, 0.25, 100, -1e-3, 16, -16, 655.35, -3276.8 };
 
 /* A signal that fits a payload of len bytes, from 8 bytes of input. */
-static int made_up(struct reader *r, struct dbc_signal *s, unsigned len)
+static int made_up(struct fuzz_reader *r, struct dbc_signal *s, unsigned len)
 {
 	memset(s, 0, sizeof(*s));
-	s->length = (uint8_t)(1u + take(r) % 64u);
-	s->byte_order = (uint8_t)(take(r) & 1u);
-	s->is_signed = (take(r) & 1u) != 0;
+	s->length = (uint8_t)(1u + fuzz_take(r) % 64u);
+	s->byte_order = (uint8_t)(fuzz_take(r) & 1u);
+	s->is_signed = (fuzz_take(r) & 1u) != 0;
 	s->value_type = DBC_VALUE_INTEGER;
-	unsigned vt = take(r);
+	unsigned vt = fuzz_take(r);
 	if (vt == 1)
 		s->value_type = DBC_VALUE_FLOAT32, s->length = 32;
 	else if (vt == 2)
 		s->value_type = DBC_VALUE_FLOAT64, s->length = 64;
-	s->start_bit = (uint16_t)((take(r) | take(r) << 8) % (len * 8u));
-	s->factor = scales[take(r) % 16u];
-	s->offset = offsets[take(r) % 16u];
+	s->start_bit = (uint16_t)((fuzz_take(r) | fuzz_take(r) << 8) % (len * 8u));
+	s->factor = scales[fuzz_take(r) % 16u];
+	s->offset = offsets[fuzz_take(r) % 16u];
 	s->mux_parent = -1;
 	/* does it fit? (Intel: start is the LSB going up; Motorola: the MSB
 	 * going down within a byte, then to the next byte's bit 7) */
@@ -68,11 +59,16 @@ static int made_up(struct reader *r, struct dbc_signal *s, unsigned len)
 	return msb / 8u + bytes_after < len ? 0 : -1;
 }
 
+/* Signals whose values a double carries to better than half a raw step
+ * (raw below 2^48: raw * factor + offset rounds by some 2^-53 of it, a few
+ * 2^-5 steps at most), so that encoding the decoded value must give the same
+ * bits. A 52-bit raw of ones times 100 does not: the double nearest to it
+ * is 64 away, and back it comes one step short. */
 static int sane(const struct dbc_signal *s)
 {
 	double f = fabs(s->factor);
 
-	return s->value_type == DBC_VALUE_INTEGER && s->length <= 52 && f >= 1e-6 && f <= 1e6 && fabs(s->offset) <= 1e7;
+	return s->value_type == DBC_VALUE_INTEGER && s->length <= 48 && f >= 1e-6 && f <= 1e6 && fabs(s->offset) <= 1e7;
 }
 
 static int64_t raw_of(const struct dbc_signal *s, uint64_t bits)
@@ -142,17 +138,10 @@ static void check_values(const struct dbc_signal *s, double x1, double x2)
 	}
 }
 
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-	(void)argc;
-	(void)argv;
-	return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	struct reader rd = { data, data + size };
-	unsigned sel = take(&rd) & 3u;
+	struct fuzz_reader rd = { data, data + size };
+	unsigned sel = fuzz_take(&rd) & 3u;
 	struct dbc_signal own;
 	const struct dbc_signal *s;
 	const struct dbc *db = NULL;
@@ -160,13 +149,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
 	if (sel < 3) {
 		db = fuzz_dbc((enum fuzz_db)sel);
-		unsigned k = (take(&rd) | take(&rd) << 8) % db->n_signals;
+		unsigned k = (fuzz_take(&rd) | fuzz_take(&rd) << 8) % db->n_signals;
 		s = &db->signals[k];
 		len = dbc_signal_message(db, s)->length;
 		if (len == 0)
 			return 0;
 	} else {
-		len = 1u + take(&rd) % 64u;
+		len = 1u + fuzz_take(&rd) % 64u;
 		if (made_up(&rd, &own, len) < 0)
 			return 0;
 		memcpy(own.name, "made_up", 8);
@@ -177,7 +166,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	uint64_t bits;
 
 	for (unsigned i = 0; i < len; i++)
-		payload[i] = (uint8_t)take(&rd);
+		payload[i] = (uint8_t)fuzz_take(&rd);
 	memcpy(&bits, &x1, sizeof(bits));
 	check_bits(s, payload, len, bits);
 	check_values(s, x1, x2);

@@ -25,15 +25,6 @@ static enum fuzz_db input_dbc(const char *path)
 	return FUZZ_DB_GRIPD;
 }
 
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-	(void)argc;
-	(void)argv;
-	/* what "untouched" is compared against */
-	memset(&canary, 0x5A, sizeof(canary));
-	return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	char dir[1024];
@@ -41,6 +32,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	int r;
 
 	snprintf(dir, sizeof(dir), "%s/conf", fuzz_source_dir());
+	/* what "untouched" is compared against */
+	memset(&canary, 0x5A, sizeof(canary));
 	memcpy(&cfg, &canary, sizeof(cfg));
 	memset(&err, 0, sizeof(err));
 	r = config_load_buffer(&cfg, "fuzz.conf", dir, (const char *)data, size, NULL, &err);

@@ -122,13 +122,6 @@ static void check_same(const struct dbc *a, const struct dbc *b)
 			   "mux range %u differs when parsed into a reused database", i);
 }
 
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-	(void)argc;
-	(void)argv;
-	return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	struct dbc_error err, err2;

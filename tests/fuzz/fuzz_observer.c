@@ -15,15 +15,6 @@
 
 #define MAX_STEPS 4096 /* bounds one input's time */
 
-struct reader {
-	const uint8_t *p, *end;
-};
-
-static unsigned take_byte(struct reader *r)
-{
-	return r->p < r->end ? *r->p++ : 0u;
-}
-
 /* The values a filter should meet only from a broken sensor or bus. */
 static gd_real special(unsigned k)
 {
@@ -38,23 +29,23 @@ static gd_real special(unsigned k)
 
 /* One value: its raw bits, a special value, or a plausible one (nominal plus
  * a 16-bit offset in steps of step), chosen by the first byte. */
-static gd_real take_value(struct reader *r, double nominal, double step)
+static gd_real take_value(struct fuzz_reader *r, double nominal, double step)
 {
-	unsigned mode = take_byte(r);
+	unsigned mode = fuzz_take(r);
 
 	if (mode < 16) {
 		uint8_t bytes[sizeof(gd_real)];
 		gd_real v;
 
 		for (size_t i = 0; i < sizeof(bytes); i++)
-			bytes[i] = (uint8_t)take_byte(r);
+			bytes[i] = (uint8_t)fuzz_take(r);
 		memcpy(&v, bytes, sizeof(v));
 		return v;
 	}
 	if (mode < 48)
-		return special(take_byte(r));
+		return special(fuzz_take(r));
 	{
-		int16_t off = (int16_t)(uint16_t)(take_byte(r) | take_byte(r) << 8);
+		int16_t off = (int16_t)(uint16_t)(fuzz_take(r) | fuzz_take(r) << 8);
 
 		return (gd_real)(nominal + step * (double)off);
 	}
@@ -102,20 +93,13 @@ static void check_output(const struct observer *o, const struct observer_output 
 
 static struct observer obs;
 
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-	(void)argc;
-	(void)argv;
-	return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	struct reader rd = { data, data + size };
+	struct fuzz_reader rd = { data, data + size };
 	struct vehicle_params veh;
 	struct observer_tuning tun;
 	struct observer_learned learned;
-	unsigned flags = take_byte(&rd);
+	unsigned flags = fuzz_take(&rd);
 	uint32_t step;
 	int r;
 
@@ -140,7 +124,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		in.yaw_rate_rps = take_value(&rd, 0.0, 0.0005);
 		in.ax_mps2 = take_value(&rd, 0.0, 0.005);
 		in.ay_mps2 = take_value(&rd, 0.0, 0.005);
-		valid = ~take_byte(&rd); /* all valid unless the input says otherwise */
+		valid = ~fuzz_take(&rd); /* all valid unless the input says otherwise */
 		in.steer_valid = (uint8_t)(valid & 1u);
 		for (int w = 0; w < VEHICLE_WHEEL_N; w++)
 			in.wheel_valid[w] = (uint8_t)((valid >> (1 + w)) & 1u);

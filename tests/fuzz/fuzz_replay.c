@@ -91,7 +91,6 @@ int main(int argc, char **argv)
 		fprintf(stderr, "usage: %s FILE-OR-FOLDER...\n", argv[0]);
 		return 2;
 	}
-	LLVMFuzzerInitialize(&argc, &argv);
 	for (i = 1; i < argc; i++) {
 		struct stat st;
 

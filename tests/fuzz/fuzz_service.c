@@ -36,24 +36,6 @@
  *                 before it, the timer at every deadline up to its time.
  * tests/fuzz/make_seeds.py writes the seeds in this encoding.
  */
-struct reader {
-	const uint8_t *p, *end;
-};
-
-static unsigned take(struct reader *r)
-{
-	return r->p < r->end ? *r->p++ : 0u;
-}
-
-static uint32_t take_u32(struct reader *r)
-{
-	uint32_t v = 0;
-
-	for (int i = 0; i < 4; i++)
-		v |= (uint32_t)take(r) << (8 * i);
-	return v;
-}
-
 static struct service svc;
 static struct gripd_config cfg;
 static uint8_t counters[SERVICE_MSG_MAX];
@@ -207,24 +189,17 @@ static void run_due_timers(int64_t t)
 	}
 }
 
-int LLVMFuzzerInitialize(int *argc, char ***argv)
-{
-	(void)argc;
-	(void)argv;
-	return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	struct reader rd = { data, data + size };
+	struct fuzz_reader rd = { data, data + size };
 	static struct service_out out;
 	int64_t t = 1000000;
 	uint32_t frames = 0;
 
-	fuzz_start_service(&svc, &cfg, (enum fuzz_conf)(take(&rd) % FUZZ_CONF_X_MAX));
+	fuzz_start_service(&svc, &cfg, (enum fuzz_conf)(fuzz_take(&rd) % FUZZ_CONF_X_MAX));
 	memset(counters, 0, sizeof(counters));
 	for (int rec = 0; rec < MAX_RECORDS && rd.p < rd.end; rec++) {
-		unsigned op = take(&rd);
+		unsigned op = fuzz_take(&rd);
 		int n;
 
 		if (op >= 0xF0) {
@@ -240,19 +215,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 			continue;
 		}
 
-		unsigned flags = take(&rd);
+		unsigned flags = fuzz_take(&rd);
 		struct candump_frame f;
 		int mi = -1;
 
 		switch (flags & 3u) {
-		case 0: t += (int64_t)(take(&rd) | take(&rd) << 8); break;
-		case 1: t += 1000 * (int64_t)(take(&rd) | take(&rd) << 8); break;
-		case 2: t -= (int64_t)(take(&rd) | take(&rd) << 8); break;
-		default: t += 1000 * (int64_t)(int32_t)take_u32(&rd); break;
+		case 0: t += (int64_t)(fuzz_take(&rd) | fuzz_take(&rd) << 8); break;
+		case 1: t += 1000 * (int64_t)(fuzz_take(&rd) | fuzz_take(&rd) << 8); break;
+		case 2: t -= (int64_t)(fuzz_take(&rd) | fuzz_take(&rd) << 8); break;
+		default: t += 1000 * (int64_t)(int32_t)fuzz_take_u32(&rd); break;
 		}
 		memset(&f, 0, sizeof(f));
 		if (flags & 8u) {
-			uint32_t id = take_u32(&rd);
+			uint32_t id = fuzz_take_u32(&rd);
 
 			f.extended = (id & 0x80000000u) != 0;
 			f.error = (id & CANDUMP_ERR_FLAG) != 0;
@@ -264,11 +239,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 			f.id = svc.msgs[mi].sup.id;
 			f.extended = svc.msgs[mi].sup.extended;
 		}
-		unsigned len = take(&rd);
+		unsigned len = fuzz_take(&rd);
 		f.fd = (len & 0x80u) != 0;
 		f.len = (uint8_t)((len & 0x7Fu) > 64u ? 64u : (len & 0x7Fu));
 		for (unsigned i = 0; i < f.len; i++)
-			f.data[i] = (uint8_t)take(&rd);
+			f.data[i] = (uint8_t)fuzz_take(&rd);
 		f.ts_us = t > 0 ? (uint64_t)t : 0u;
 		snprintf(f.ifname, sizeof(f.ifname), "can0");
 		if (flags & 4u) {
