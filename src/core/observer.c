@@ -561,8 +561,18 @@ static void fill_output(const struct observer *o, uint32_t status, struct observ
 #define LEARN_MIN_VX_MPS GD_R(8.0)     /* below: the kinematic relations are too coarse */
 #define STANDSTILL_MPS GD_R(0.05)      /* every wheel slower than this: standing */
 #define YAW_ZERO_KNOWN_RPS GD_R(0.002) /* the yaw-rate zero known to 0.11 deg/s */
-#define STEER_ZERO_KNOWN_RAD GD_R(0.005) /* the steering zero known to 0.29 deg at the
-                                          wheel (0.02 deg at the road wheel) */
+/* The stiffness is learned once the zeros are known this well (chosen,
+ * measured): the scale is slow (its process noise 2e-4 per root second) and
+ * gathers left and right turns alike, in which a zero's error has opposite
+ * signs, and the zeros' remaining sds are already in R of the yaw and ay
+ * rows.  Gated at zeros known to 0.002 rad/s (YAW_ZERO_KNOWN_RPS) and
+ * 0.005 rad it was still unlearned after 60-120 s of ordinary
+ * driving without a standstill (10 random cars: 6.1 / 5.4 % off the
+ * effective stiffness, the user's error); at three and four times those it
+ * learned to 3.4 / 3.9 %, with beta RMSE braking in a corner 0.147 ->
+ * 0.093 deg (warm medians). */
+#define STIFF_YAW_ZERO_KNOWN_RPS GD_R(0.006)  /* 0.34 deg/s */
+#define STIFF_STEER_ZERO_KNOWN_RAD GD_R(0.02) /* 1.15 deg at the steering wheel */
 #define YAW_LINE_MAX_AX_MPS2 GD_R(0.5) /* the yaw line's samples: hardly braking, */
 #define YAW_LINE_MAX_AY_MPS2 GD_R(1.0) /* nearly straight */
 
@@ -1032,8 +1042,8 @@ int observer_step(struct observer *o, const struct observer_input *in,
 	/* the stiffness is learned after the sensor zeros: an unknown
 	 * steering zero would pass for a stiffness error */
 	learning = t->learn && vx > LEARN_MIN_VX_MPS && o->steady_s < STEADY_MIN_S &&
-	           learn_line_sd(&o->zero_yaw, LEARN_A) <= YAW_ZERO_KNOWN_RPS &&
-	           learn_line_sd(&o->zero_steer, LEARN_A) <= STEER_ZERO_KNOWN_RAD &&
+	           learn_line_sd(&o->zero_yaw, LEARN_A) <= STIFF_YAW_ZERO_KNOWN_RPS &&
+	           learn_line_sd(&o->zero_steer, LEARN_A) <= STIFF_STEER_ZERO_KNOWN_RAD &&
 	           tyres_linear(o, mu_low);
 	hold = (1u << OBS_ST_MU) | (learning ? 0u : (1u << OBS_ST_C_FRONT) | (1u << OBS_ST_C_REAR));
 	if (mask) {
