@@ -221,7 +221,7 @@ static enum verdict steer_yaw(const struct plaus *p, const struct plaus_input *i
 	const struct plaus_vehicle *veh = &p->veh;
 	double l = veh->l1_m + veh->l2_m, r = in->yaw_rate_rps, sw = in->steer_wheel_rad;
 	double zero = 0.0, zero_tol = STEER_ZERO_MAX_RAD, yzero = 0.0, ytol = c->yaw_tol_rps;
-	double d[2], k[2] = { p->k_lo, p->k_hi }, lo = INFINITY, hi = -INFINITY;
+	double d[2], k[2] = { p->k_lo, p->k_hi }, lo = HUGE_VAL, hi = -HUGE_VAL;
 	int i, j;
 
 	/* linear tyres: below 0.4 g (a dry road's tyre is linear to about half
