@@ -547,9 +547,32 @@ struct kill_result {
 	int absent, old_or_new[2], torn;
 };
 
+/* The time one save of this writer takes here and now, ns: the mean of a
+ * few (an fsync's cost depends on the disk and on what else runs). */
+static uint64_t save_time_ns(const char *path, int atomic, const struct observer_learned *l,
+                             const char *text, size_t len)
+{
+	struct timespec t0, t1;
+	int k;
+
+	assert_int_equal(clock_gettime(CLOCK_MONOTONIC, &t0), 0);
+	for (k = 0; k < 8; k++) {
+		if (atomic)
+			assert_int_equal(persist_save(path, FP, l, NULL), 0);
+		else
+			torn_save(path, text, len);
+	}
+	assert_int_equal(clock_gettime(CLOCK_MONOTONIC, &t1), 0);
+	assert_int_equal(unlink(path), 0);
+	return ((uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)t1.tv_nsec -
+	        (uint64_t)t0.tv_nsec) / 8u;
+}
+
 /* A child saves A and B in turn, forever; it is killed at a random moment,
  * N times over; after each kill the file must be absent (only before the
- * first save completed), A or B. */
+ * first save completed), A or B.  The moments are drawn over four saves'
+ * time as measured just before (at least 3 ms), so that on a slow or busy
+ * disk the kills still land in the first, the second and later saves. */
 static struct kill_result kill_during_writes(int n_kills, int atomic)
 {
 	char dir[64], path[128], text[2][PERSIST_FILE_MAX];
@@ -557,6 +580,7 @@ static struct kill_result kill_during_writes(int n_kills, int atomic)
 	struct persist_error err;
 	struct kill_result res = { 0, { 0, 0 }, 0 };
 	int len[2], i, k, existed = 0;
+	uint64_t window_ns;
 
 	make_dir(dir, sizeof(dir));
 	snprintf(path, sizeof(path), "%s/learned.state", dir);
@@ -564,8 +588,12 @@ static struct kill_result kill_during_writes(int n_kills, int atomic)
 	random_learned(&ab[1]);
 	for (k = 0; k < 2; k++)
 		len[k] = persist_format(text[k], sizeof(text[k]), FP, &ab[k]);
+	window_ns = 4u * save_time_ns(path, atomic, &ab[0], text[0], (size_t)len[0]);
+	if (window_ns < 3000000u)
+		window_ns = 3000000u;
 	for (i = 0; i < n_kills; i++) {
-		struct timespec ts = { 0, (long)(test_rng_u64(&rng) % 3000000u) };
+		uint64_t d_ns = test_rng_u64(&rng) % window_ns;
+		struct timespec ts = { (time_t)(d_ns / 1000000000u), (long)(d_ns % 1000000000u) };
 		pid_t pid = fork();
 		int st, r;
 
@@ -601,9 +629,9 @@ static struct kill_result kill_during_writes(int n_kills, int atomic)
 		existed = existed || r != -ENOENT;
 	}
 	rm_dir(dir);
-	printf("# %s writer, %d kills: absent %d, A %d, B %d, torn %d\n",
-	       atomic ? "atomic" : "in-place", n_kills, res.absent, res.old_or_new[0],
-	       res.old_or_new[1], res.torn);
+	printf("# %s writer, %d kills over %.1f ms: absent %d, A %d, B %d, torn %d\n",
+	       atomic ? "atomic" : "in-place", n_kills, (double)window_ns / 1e6, res.absent,
+	       res.old_or_new[0], res.old_or_new[1], res.torn);
 	return res;
 }
 
