@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # gripd.conf(5) and docs/gripd.conf.md say the same about the values that
-# the parser accepts: the boolean words (src/service/ini.c, ini_get_bool's
-# yes[] and no[]) and the unit names (src/service/config.c, units[]). Each
-# word the parser takes is in both documents, and each document lists no
-# word the parser refuses.
+# the parser accepts: the boolean words (src/base/ini.c, ini_get_bool's
+# yes[] and no[]) and the unit names (the table units[] of the configuration
+# loader, src/service/config.c). Each word the parser takes is in both
+# documents, and each document lists no word the parser refuses.
 #   conf-doc-check.sh INI_C CONFIG_C MAN5 CONF_MD
+# When CONFIG_C has no units[] table, the one .c file beside it that has it
+# is read instead (the loader split into several files).
 set -u
 ini_c=$1 config_c=$2 man5=$3 md=$4
 fail=0
@@ -12,6 +14,14 @@ bad() { echo "conf-doc-check: FAIL: $*"; fail=1; }
 for f in "$ini_c" "$config_c" "$man5" "$md"; do [ -f "$f" ] || { echo "conf-doc-check: FAIL: $f not found"; exit 1; }; done
 
 # --- what the parser accepts -------------------------------------------------
+units_re='^static const struct unit_info units\[\] = \{'
+if ! grep -Eq "$units_re" "$config_c"; then
+	found=$(grep -El "$units_re" "$(dirname "$config_c")"/*.c)
+	[ "$(grep -c . <<<"$found")" -eq 1 ] ||
+		{ echo "conf-doc-check: FAIL: no units[] table in $config_c, and not one file beside it with one: ${found:-none}"; exit 1; }
+	echo "conf-doc-check: the unit names are in $found"
+	config_c=$found
+fi
 bools=$(tr '\n' ' ' <"$ini_c" | grep -oE 'static const char \*const (yes|no)\[\] *= *\{[^}]*\}' |
 	grep -oE '"[^"]*"' | tr -d '"' | sort -u)
 units=$(sed -n '/^static const struct unit_info units\[\] = {/,/^};/p' "$config_c" |
