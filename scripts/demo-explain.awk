@@ -1,7 +1,7 @@
 # Explains the accuracy table of tests/accuracy/evaluate.py's "table" mode for
 # a first-time reader (scripts/demo.sh pipes it through this): what each line
 # means, and whether the figure is good or bad. The lines themselves pass
-# through unchanged, so that they can be compared with the README's.
+# through unchanged, so that they can be compared with docs/accuracy.md's.
 
 function num(s) { gsub(/[^0-9.eE+-]/, "", s); return s + 0 }
 
@@ -40,13 +40,13 @@ intable { intable = 0 }
 	print
 	v = $NF + 0
 	print "  μ can only be seen once the tyres work hard (the car turns); before that it"
-	print "  is the prior. This is μ's error from then on: issue 5's target is 0.07."
+	print "  is the prior. This is μ's error from then on: its target is 0.07."
 	if (v <= 0.07) {
 		print "  Good: within the target."
 	} else {
 		print "  Not good: at 60 % of the grip the tyre forces fit μ 0.8 as well as the truth's"
 		print "  1.0, so gripd keeps μ near its prior and does not declare it observable (the"
-		print "  status bit stays clear): a consumer is not misled. README.md, \"Accuracy\"."
+		print "  status bit stays clear): a consumer is not misled. docs/accuracy.md."
 	}
 	next
 }
@@ -73,11 +73,11 @@ intable { intable = 0 }
 	next
 }
 
-# issue 5's targets: "what  measured  met|missed"
+# the scenario's targets: "what  measured  met|missed"
 / (met|missed)$/ {
 	if (!targets) {
 		print ""
-		print "Issue 5's targets on this scenario (met is good, missed is bad):"
+		print "The accuracy targets of this scenario (met is good, missed is bad):"
 		printf "%-58s %-36s %s\n", "target", "measured", "verdict"
 		targets = 1
 	}

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# gripd's accuracy evaluation (issue 5): every gripsim scenario through gripd's
+# gripd's accuracy evaluation: every gripsim scenario through gripd's
 # offline mode with the nominal parameters (tests/accuracy/nominal.conf),
 # decoded and compared with the truth; writes docs/accuracy/report.md (its
 # first screen: the headline figures against the paper's Table I and the

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# gripd over a random family of cars (issue 11): at least 30 cars drawn from
+# gripd over a random family of cars: at least 30 cars drawn from
 # the distributions of real passenger cars, each scenario cold, warm (a
 # warm-up in the same log) and warm from a state file (when gripd has
 # --state); writes docs/accuracy/family.md and its PNGs.  Installs what is

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""gripd over a random family of cars (issue 11): each car drawn from the
+"""gripd over a random family of cars: each car drawn from the
 distributions of real passenger cars below, simulated by gripsim (--params),
 configured in gripd the way a user would (off by random amounts), every
 scenario run cold (gripd starts with it), warm (a warm-up of ordinary
@@ -64,10 +64,10 @@ DISTRIBUTIONS = [
     ("brake_front_share", 0.6, 0.75, "", "front share of the brake force"),
     ("pitch_gradient_deg_per_g", 1.0, 2.5, "deg/g", "pitch (dive) gradient"),
 ]
-# The user's configuration is off by a uniform random amount up to these
-# (issue 11); wheelbase, track, steering ratio and drive are known exactly
+# The user's configuration is off by a uniform random amount up to these;
+# wheelbase, track, steering ratio and drive are known exactly
 # (spec sheet), the CG position within +-3 cm (not a physical parameter of
-# the issue's list: kept small).
+# the family's list: kept small).
 USER_ERRORS = [
     ("CorneringStiffnessFront", 0.15, "each axle independently, of the effective value"),
     ("CorneringStiffnessRear", 0.15, ""),
@@ -79,7 +79,7 @@ USER_ERRORS = [
 ]
 CG_POS_ERR_M = 0.03
 SHARE_ERR = 0.05          # brake and roll front shares: +-0.05 absolute
-# Sensor zero offsets of a real ESP (issue 11), uniform in +-these.
+# Sensor zero offsets of a real ESP, uniform in +-these.
 SENSOR_OFFSETS = [("yaw_rate_offset_degps", 0.5), ("swa_offset_deg", 2.0), ("ay_offset_mps2", 0.2)]
 WARMUP_S = (60.0, 120.0)  # warm-up length, uniform, whole seconds
 
@@ -631,10 +631,10 @@ def fmt(key, x):
     return "%.3f" % x
 
 
-# ---- the issue's targets --------------------------------------------------------
+# ---- the family's targets --------------------------------------------------------
 
 def issue_targets(rows, modes):
-    """[(target, figure, met)] (issue 11, "It must show")."""
+    """[(target, figure, met)]: the family's targets."""
     out = []
 
     def st(sc, mode, key):
@@ -890,7 +890,7 @@ def mode_report(opts):
           "zero slip at the static load, load sensitivity included: C0 r (1 − q_cz (r − 1)), "
           "r = Fz,static / Fz0 (per tyre, as gripd's CorneringStiffnessFront/Rear).", "",
           "Sensor zero offsets (gripsim `[Sensors]`), uniform: yaw rate ±0.5 °/s, steering wheel "
-          "±2°, ay ±0.2 m/s² (issue 11's realistic ESP faults).", "",
+          "±2°, ay ±0.2 m/s² (a real ESP's zero errors).", "",
           "The user's configuration, uniform errors: " + ", ".join(
               "%s ±%.0f %%" % (k, 100 * a) for k, a, _ in USER_ERRORS) +
           " (stiffness of each axle independently, of the effective value); CG position ±%.0f cm, "
@@ -905,7 +905,7 @@ def mode_report(opts):
                                       max(c["draw"]["mf_c"] for c in cars),
                                       min(c["draw"]["mf_e"] for c in cars),
                                       max(c["draw"]["mf_e"] for c in cars)), ""]
-    L += ["## The issue's targets", "", "| target (issue 11, \"It must show\") | figure | |",
+    L += ["## The targets", "", "| target | figure | |",
           "| --- | --- | --- |"]
     for name, fig, ok in issue_targets(rows, modes):
         L.append("| %s | %s | %s |" % (name, fig, "met" if ok else "**missed**"))

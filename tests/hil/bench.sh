@@ -4,7 +4,7 @@
 # with tests/hil/gripd-hil.conf, hil_recorder listens; then the runs are
 # judged (accuracy against the truth, one estimate set per trigger, latency,
 # the fault runs' times). The same bench as the ctest test hil_bench, on the
-# host only (never a QEMU guest). See README.md ("Hardware in the loop") and docs/hil.md.
+# host only (never a QEMU guest). See docs/hil.md.
 #
 #   tests/hil/bench.sh [-b BUILD] [-i IFACE] [-r "RUNS"] [-p PYTHON] [-w WORK]
 #     -b BUILD   the build folder (default ./build); it must have been built

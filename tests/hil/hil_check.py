@@ -42,13 +42,13 @@ ESP_IDS = (0x0B0, 0x0B1, 0x0B2)
 EST_IDS = (0x300, 0x301, 0x302)
 CYCLE_US = 10000                 # ESP_DYNAMICS' GenMsgCycleTime, dbc/gripd.dbc
 TIMEOUT_US = 4 * CYCLE_US        # TimeoutCycles=4 in tests/hil/gripd-hil.conf
-RECOVER_LIMIT_US = 1000000       # issue 6: VALID back within a second
-SETTLE_FROM_S = 1.0              # issue 5: the accuracy targets count after the first second
+RECOVER_LIMIT_US = 1000000       # VALID back within a second of the inputs' return
+SETTLE_FROM_S = 1.0              # the accuracy targets count after the first second
 START_UNANSWERED_MAX = 5         # triggers before gripd's first step (it needs every input once)
 
-# Issue 5's targets for the paper's chicane after the first second, and what
-# this bench accepts from a real-time run. gripd does not meet every target
-# offline yet (the accuracy work is issue 5's): the limits are the offline
+# The accuracy targets for the paper's chicane after the first second, and
+# what this bench accepts from a real-time run. gripd does not meet every
+# target offline (docs/accuracy.md): the limits are the offline
 # figures measured with tests/hil/gripd-hil.conf plus a slack for a real-time
 # run (kernel receive times instead of the log's, a few per cent), never
 # looser than that; where gripd meets a target offline the target is the limit.

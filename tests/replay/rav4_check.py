@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""The real 2017 Toyota RAV4 recording through gripd offline (issue 4, "It
-must show"): the decoded inputs agree with the independent decodings on
-every frame, Toyota's checksum passes on every protected frame, and the
-estimate frames (decoded with cantools from gripd.dbc, their E2E CRC checked)
-stay finite and plausible for highway driving: beta within +-1 deg, mu
+"""The real 2017 Toyota RAV4 recording through gripd offline: the decoded
+inputs agree with the independent decodings on every frame, Toyota's
+checksum passes on every protected frame, and the estimate frames
+(decoded with cantools from gripd.dbc, their E2E CRC checked) stay finite and
+plausible for highway driving: beta within +-1 deg, mu
 declared not observable while the car drives straight.
 
 Usage: rav4_check.py GRIPD CONF CAR-DBC GRIPD-DBC DATA-DIR

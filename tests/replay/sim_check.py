@@ -82,7 +82,7 @@ def expect(row):
     for i, w in enumerate(('11', '12', '21', '22')):
         e[('GRIPD_FORCES', 'GRIPD_FY_' + w)] = fy[i]
         e[('GRIPD_FORCES_SD', 'GRIPD_FYSD_' + w)] = fysd[i]
-    # honest mu and what was learned (issue 11)
+    # honest mu and what was learned
     e[('GRIPD_FRICTION', 'GRIPD_MU_USED')] = row['mu_used']
     e[('GRIPD_FRICTION', 'GRIPD_FR_C_FRONT')] = row['c_front']
     e[('GRIPD_FRICTION', 'GRIPD_FR_C_FRONT_SD')] = row['c_front_sd']
