@@ -1,7 +1,7 @@
 #!/bin/sh
 # Runs inside the systemd guest (tests/vcan/systemd-guest.sh --bare): gripd as
 # installed by `cmake --install` (unit, program, DBC, example configuration,
-# networkd files put where README.md ("Deployment") says), on the vcan0 that
+# networkd files put where docs/deploy.md says), on the vcan0 that
 # systemd-networkd brought up from 80-vcan0.netdev/.network. Checks, in order:
 #   networkd read our .netdev/.network (and the can0 example) without a word;
 #   `systemctl enable --now gripd` reaches READY (ActiveState=active);
