@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # gripd.conf(5) and docs/gripd.conf.md say the same about the values that
-# the parser accepts: the boolean words (src/service/ini.c, ini_get_bool's
+# the parser accepts: the boolean words (src/base/ini.c, ini_get_bool's
 # yes[] and no[]) and the unit names (src/service/config.c, units[]). Each
 # word the parser takes is in both documents, and each document lists no
 # word the parser refuses.
