@@ -210,8 +210,6 @@ struct observer {
 	uint32_t grid_steps;           /* steps since then */
 	int grid_gated;                /* an outlier since then: the next evidence is skipped */
 	struct observer_counters n;
-	uint32_t ukf_recoveries_seen;
-	uint32_t ukf_resets_seen;
 	struct observer_output last;
 };
 

@@ -55,12 +55,21 @@ struct ukf_counters {
 	uint32_t gated;            /* update refused by the NIS gate */
 };
 
+/* What the recovery ladder did in one call of ukf_predict or ukf_update
+ * (bits of ukf.events and ukf_update_info.events). */
+enum {
+	UKF_EVENT_JITTER = 1u << 0,     /* P factored only after jitter */
+	UKF_EVENT_RESET = 1u << 1,      /* jitter did not help: P back to P0 */
+	UKF_EVENT_INNOV_FAIL = 1u << 2, /* innovation covariance not SPD */
+};
+
 /* Returned by ukf_update. */
 struct ukf_update_info {
 	gd_real nis;               /* normalised innovation squared, nu' S^-1 nu */
 	int nz_used;               /* measurements used (degrees of freedom) */
 	gd_real innov[UKF_NZ_MAX]; /* innovation, indexed by measurement row z[i]; 0 if unused */
 	gd_real innov_sd[UKF_NZ_MAX]; /* sqrt of the diagonal of S, by row; 0 if unused */
+	unsigned events;           /* UKF_EVENT_* of this call */
 };
 
 struct ukf {
@@ -85,6 +94,8 @@ struct ukf {
 	ukf_measure_fn h;
 	void *ctx;
 	struct ukf_counters n;
+	unsigned events;                            /* UKF_EVENT_* of the last predict or
+	                                               update, whatever it returned */
 	/* Scratch of the step (not state: contents between calls mean nothing).
 	 * sig's rows have the stride UKF_NX_PAD; its pad lanes must stay zero. */
 	_Alignas(16) gd_real sig[UKF_NSIG_MAX * UKF_NX_PAD]; /* rows of UKF_NX_PAD */

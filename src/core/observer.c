@@ -826,68 +826,81 @@ static int tyres_linear(const struct observer *o, gd_real mu_low)
 	return 1;
 }
 
-int observer_step(struct observer *o, const struct observer_input *in,
-                  struct observer_output *ret)
-{
-	struct ukf *u = &o->ukf;
-	const struct observer_tuning *t = &o->tun;
-	const int nx = o->nx;
-	uint32_t status = 0, rejected = 0;
-	gd_real ax = GD_R(0.0), ay = GD_R(0.0), yaw = GD_R(0.0), vx = GD_R(0.0), v_ref, dt;
-	gd_real z[OBS_MEAS_N], mu_prior, gain_prior, var_prior, var_post, info = GD_R(0.0);
-	gd_real steer, ah, mu_low, ay_lin;
-	unsigned wheel_mask = 0, mask = 0, hold;
-	int have_vx, have_yaw, have_ay, w, rc, learning = 0, gated = 0;
-	struct ukf_update_info ui;
-	uint32_t rec;
+/* What one step has found of its inputs, handed from stage to stage. */
+struct obs_step {
+	gd_real dt_s;        /* the span to predict: this step's and refused ones' */
+	gd_real ax_mps2;     /* longitudinal acceleration; 0 when not usable */
+	gd_real ay_mps2;     /* lateral acceleration, learned offset removed; 0 when not usable */
+	gd_real yaw_rps;     /* yaw rate, learned zero removed; 0 when not usable */
+	gd_real steer_rad;   /* steering-wheel angle, learned zero removed */
+	gd_real vx_mps;      /* speed from the wheels; valid when have_vx */
+	gd_real v_ref_mps;   /* the speed the low-speed hold judges */
+	gd_real mu_low;      /* the lowest plausible grip */
+	unsigned wheel_mask; /* bit w: wheel w usable */
+	int have_vx, have_yaw, have_ay;
+	int learning;        /* the stiffness is learned in this update */
+	int gated;           /* the update was an outlier for mu */
+	unsigned ukf_events; /* UKF_EVENT_* of the step's predict and updates */
+	uint32_t status;     /* OBS_STATUS_* so far */
+};
 
-	assert(o && in && ret);
-	o->n.steps++;
+/* The step cannot run (no time step, or no steering): the last output again,
+ * marked refused; the time is kept for the next step that runs. */
+static int refuse_step(struct observer *o, const struct observer_input *in,
+                       struct observer_output *ret)
+{
+	const gd_real dt = in->dt_s;
+
+	o->n.refused_steps++;
+	o->n.rejected_fields++;
+	if (isfinite(dt) && dt > GD_R(0.0) && dt <= o->tun.dt_max_s)
+		o->pending_dt_s += dt;
+	*ret = o->last;
+	ret->status = (o->last.status & (OBS_STATUS_LOW_SPEED | OBS_STATUS_MU_AT_BOUND)) |
+	              OBS_STATUS_STEP_REFUSED | OBS_STATUS_INPUT_REJECTED;
 	ret->nis = GD_R(0.0);
 	ret->nis_dof = 0;
 	ret->mu_info = GD_R(0.0);
+	return -EINVAL;
+}
 
-	/* 1. which inputs are usable */
-	dt = in->dt_s;
+/* 1. Which inputs are usable, with the learned zeros removed; the time step,
+ * with refused steps' time added.  -EINVAL when the step cannot run. */
+static int take_inputs(struct observer *o, const struct observer_input *in, struct obs_step *s)
+{
+	const struct observer_tuning *t = &o->tun;
+	unsigned rejected = 0;
+	gd_real dt = in->dt_s;
+	int w;
+
 	if (!isfinite(dt) || dt <= GD_R(0.0) || dt > t->dt_max_s ||
-	    !usable(in->steer_valid, in->steer_wheel_rad, -STEER_MAX_RAD, STEER_MAX_RAD)) {
-		o->n.refused_steps++;
-		o->n.rejected_fields++;
-		if (isfinite(dt) && dt > GD_R(0.0) && dt <= t->dt_max_s)
-			o->pending_dt_s += dt;
-		*ret = o->last;
-		ret->status = (o->last.status & (OBS_STATUS_LOW_SPEED | OBS_STATUS_MU_AT_BOUND)) |
-		              OBS_STATUS_STEP_REFUSED | OBS_STATUS_INPUT_REJECTED;
-		ret->nis = GD_R(0.0);
-		ret->nis_dof = 0;
-		ret->mu_info = GD_R(0.0);
+	    !usable(in->steer_valid, in->steer_wheel_rad, -STEER_MAX_RAD, STEER_MAX_RAD))
 		return -EINVAL;
-	}
 	if (usable(in->ax_valid, in->ax_mps2, -ACCEL_MAX_MPS2, ACCEL_MAX_MPS2))
-		ax = in->ax_mps2;
+		s->ax_mps2 = in->ax_mps2;
 	else
 		rejected++;
-	have_ay = usable(in->ay_valid, in->ay_mps2, -ACCEL_MAX_MPS2, ACCEL_MAX_MPS2);
-	if (have_ay)
-		ay = in->ay_mps2 - o->zero_ay.theta[LEARN_A];
+	s->have_ay = usable(in->ay_valid, in->ay_mps2, -ACCEL_MAX_MPS2, ACCEL_MAX_MPS2);
+	if (s->have_ay)
+		s->ay_mps2 = in->ay_mps2 - o->zero_ay.theta[LEARN_A];
 	else
 		rejected++;
-	have_yaw = usable(in->yaw_rate_valid, in->yaw_rate_rps, -YAW_RATE_MAX_RPS, YAW_RATE_MAX_RPS);
-	if (have_yaw)
-		yaw = in->yaw_rate_rps - o->zero_yaw.theta[LEARN_A];
+	s->have_yaw = usable(in->yaw_rate_valid, in->yaw_rate_rps, -YAW_RATE_MAX_RPS, YAW_RATE_MAX_RPS);
+	if (s->have_yaw)
+		s->yaw_rps = in->yaw_rate_rps - o->zero_yaw.theta[LEARN_A];
 	else
 		rejected++;
 	for (w = 0; w < VEHICLE_WHEEL_N; w++) {
 		if (usable(in->wheel_valid[w], in->wheel_mps[w], WHEEL_MIN_MPS, WHEEL_MAX_MPS))
-			wheel_mask |= 1u << w;
+			s->wheel_mask |= 1u << w;
 		else
 			rejected++;
 	}
 	if (rejected) {
-		status |= OBS_STATUS_INPUT_REJECTED;
+		s->status |= OBS_STATUS_INPUT_REJECTED;
 		o->n.rejected_fields += rejected;
 	}
-	steer = in->steer_wheel_rad - o->zero_steer.theta[LEARN_A];
+	s->steer_rad = in->steer_wheel_rad - o->zero_steer.theta[LEARN_A];
 
 	/* a gap longer than dt_max (refused steps in a row): start afresh */
 	dt += o->pending_dt_s;
@@ -898,236 +911,305 @@ int observer_step(struct observer *o, const struct observer_input *in,
 		dt = in->dt_s;
 		if (!o->low_speed) {
 			o->low_speed = 1;
-			status |= OBS_STATUS_FILTER_RESET;
+			s->status |= OBS_STATUS_FILTER_RESET;
 			o->n.resets++;
 		}
 	}
+	s->dt_s = dt;
+	return 0;
+}
 
-	/* 2. the step's model inputs, computed once for every sigma point; the
-	 * relaxation runs on the current speed estimate.  The roll filter takes
-	 * the learned ay gain as its roll gradient. */
-	if (have_ay) {
+/* 2. The step's model inputs, computed once for every sigma point; the
+ * relaxation runs on the current speed estimate.  The roll filter takes the
+ * learned ay gain as its roll gradient. */
+static void model_inputs(struct observer *o, const struct observer_input *in, struct obs_step *s)
+{
+	struct ukf *u = &o->ukf;
+
+	if (s->have_ay) {
 		gd_real rho = o->zero_ay.theta[LEARN_B] - GD_R(1.0);
 
 		o->veh_roll.roll_gradient_rad_per_g = rho < GD_R(0.0) ? GD_R(0.0) : rho;
-		o->tilt_mps2 = roll_filter_step(&o->roll, &o->veh_roll, ay, dt);
+		o->tilt_mps2 = roll_filter_step(&o->roll, &o->veh_roll, s->ay_mps2, s->dt_s);
 	}
-	vehicle_inputs_compute_tilt(&o->veh, steer, ax, ay, have_ay ? o->tilt_mps2 : GD_R(0.0),
-	                            u->x[OBS_ST_VG] * o->scale[OBS_ST_VG], dt, &o->in);
-	have_vx = vehicle_vx_from_wheels(&o->veh, &o->in, in->wheel_mps, wheel_mask, yaw,
-	                                 u->x[OBS_ST_BETA], ax, &vx) > 0;
+	vehicle_inputs_compute_tilt(&o->veh, s->steer_rad, s->ax_mps2, s->ay_mps2,
+	                            s->have_ay ? o->tilt_mps2 : GD_R(0.0),
+	                            u->x[OBS_ST_VG] * o->scale[OBS_ST_VG], s->dt_s, &o->in);
+	s->have_vx = vehicle_vx_from_wheels(&o->veh, &o->in, in->wheel_mps, s->wheel_mask,
+	                                    s->yaw_rps, u->x[OBS_ST_BETA], s->ax_mps2,
+	                                    &s->vx_mps) > 0;
+}
 
-	/* 3. the friction in use (docs/model.md, "Honest mu"): the horizontal
-	 * acceleration without the roll's tilt, low-passed, and its recent
-	 * peak; and the lowest grip that is still plausible */
-	{
-		gd_real ayb = have_ay ? ay - o->tilt_mps2 : GD_R(0.0);
-		gd_real k = dt / (MU_USED_TAU_S + dt);
+/* 3. The friction in use (docs/model.md, "Honest mu"): the horizontal
+ * acceleration without the roll's tilt, low-passed, and its recent peak;
+ * whether the manoeuvre is steady; and the lowest grip that is still
+ * plausible: the grid's 5 % quantile, or the recent peak of the friction in
+ * use. */
+static void friction_in_use(struct observer *o, struct obs_step *s)
+{
+	const gd_real dt = s->dt_s, ax = s->ax_mps2, yaw = s->yaw_rps, steer = s->steer_rad;
+	const gd_real ayb = s->have_ay ? s->ay_mps2 - o->tilt_mps2 : GD_R(0.0);
+	gd_real k = dt / (MU_USED_TAU_S + dt);
+	gd_real ah = GD_SQRT(ax * ax + ayb * ayb);
+	gd_real pa = o->ay_lp_mps2, pr = o->yaw_lp_rps, ps = o->steer_lp_rad;
+	gd_real mu_low;
 
-		ah = GD_SQRT(ax * ax + ayb * ayb);
-		o->mu_used_mps2 += k * (ah - o->mu_used_mps2);
-		o->mu_peak -= o->mu_peak * dt / MU_PEAK_TAU_S;
-		if (o->mu_used_mps2 / VEHICLE_G_MPS2 > o->mu_peak)
-			o->mu_peak = o->mu_used_mps2 / VEHICLE_G_MPS2;
-		/* steady: the low-passed ay, yaw rate and steering angle have
-		 * changed slowly for STEADY_MIN_S */
-		k = dt / (STEADY_TAU_S + dt);
-		{
-			gd_real pa = o->ay_lp_mps2, pr = o->yaw_lp_rps, ps = o->steer_lp_rad;
+	o->mu_used_mps2 += k * (ah - o->mu_used_mps2);
+	o->mu_peak -= o->mu_peak * dt / MU_PEAK_TAU_S;
+	if (o->mu_used_mps2 / VEHICLE_G_MPS2 > o->mu_peak)
+		o->mu_peak = o->mu_used_mps2 / VEHICLE_G_MPS2;
+	/* steady: the low-passed ay, yaw rate and steering angle have changed
+	 * slowly for STEADY_MIN_S */
+	k = dt / (STEADY_TAU_S + dt);
+	o->ay_lp_mps2 += k * (ayb - o->ay_lp_mps2);
+	o->ay_rate_mps3 += k * ((o->ay_lp_mps2 - pa) / dt - o->ay_rate_mps3);
+	o->yaw_lp_rps += k * (yaw - o->yaw_lp_rps);
+	o->yaw_rate_rps2 += k * ((o->yaw_lp_rps - pr) / dt - o->yaw_rate_rps2);
+	o->steer_lp_rad += k * (steer - o->steer_lp_rad);
+	o->steer_rate_rps += k * ((o->steer_lp_rad - ps) / dt - o->steer_rate_rps);
+	/* the rates of the low-passed signals lag; each signal's distance from
+	 * its low-passed value catches the start of a manoeuvre at once */
+	if (s->have_ay && s->have_yaw && GD_FABS(o->ay_rate_mps3) < STEADY_AY_RATE_MPS3 &&
+	    GD_FABS(o->yaw_rate_rps2) < STEADY_YAW_ACC_RPS2 &&
+	    GD_FABS(o->steer_rate_rps) < STEADY_STEER_RATE_RPS &&
+	    GD_FABS(ayb - o->ay_lp_mps2) < STEADY_AY_DEV_MPS2 &&
+	    GD_FABS(yaw - o->yaw_lp_rps) < STEADY_YAW_DEV_RPS &&
+	    GD_FABS(steer - o->steer_lp_rad) < STEADY_STEER_DEV_RAD)
+		o->steady_s += dt;
+	else
+		o->steady_s = GD_R(0.0);
 
-			o->ay_lp_mps2 += k * (ayb - o->ay_lp_mps2);
-			o->ay_rate_mps3 += k * ((o->ay_lp_mps2 - pa) / dt - o->ay_rate_mps3);
-			o->yaw_lp_rps += k * (yaw - o->yaw_lp_rps);
-			o->yaw_rate_rps2 += k * ((o->yaw_lp_rps - pr) / dt - o->yaw_rate_rps2);
-			o->steer_lp_rad += k * (steer - o->steer_lp_rad);
-			o->steer_rate_rps += k * ((o->steer_lp_rad - ps) / dt - o->steer_rate_rps);
-		}
-		/* the rates of the low-passed signals lag; each signal's distance
-		 * from its low-passed value catches the start of a manoeuvre at once */
-		if (have_ay && have_yaw && GD_FABS(o->ay_rate_mps3) < STEADY_AY_RATE_MPS3 &&
-		    GD_FABS(o->yaw_rate_rps2) < STEADY_YAW_ACC_RPS2 &&
-		    GD_FABS(o->steer_rate_rps) < STEADY_STEER_RATE_RPS &&
-		    GD_FABS(ayb - o->ay_lp_mps2) < STEADY_AY_DEV_MPS2 &&
-		    GD_FABS(yaw - o->yaw_lp_rps) < STEADY_YAW_DEV_RPS &&
-		    GD_FABS(steer - o->steer_lp_rad) < STEADY_STEER_DEV_RAD)
-			o->steady_s += dt;
-		else
-			o->steady_s = GD_R(0.0);
-	}
-	/* the lowest plausible grip: the grid's 5 % quantile, or the recent
-	 * peak of the friction in use */
 	mu_low = mugrid_quantile(&o->mu_grid, GD_R(0.05));
 	if (mu_low < o->mu_peak)
 		mu_low = o->mu_peak;
-	if (mu_low < t->mu_min)
-		mu_low = t->mu_min;
-	ay_lin = t->lin_util_max * mu_low * VEHICLE_G_MPS2;
-	if (t->learn)
-		learn_zeros(o, in, have_yaw, have_ay, wheel_mask, vx, ay_lin, dt);
+	if (mu_low < o->tun.mu_min)
+		mu_low = o->tun.mu_min;
+	s->mu_low = mu_low;
+}
 
-	/* 4. low-speed hold, with hysteresis */
-	v_ref = have_vx ? vx : u->x[OBS_ST_VG] * o->scale[OBS_ST_VG];
+/* 4. The low-speed hold, with hysteresis.  1 when the step ends here (the
+ * kinematic state, *ret filled). */
+static int low_speed_hold(struct observer *o, struct obs_step *s, struct observer_output *ret)
+{
+	struct ukf *u = &o->ukf;
+	const struct observer_tuning *t = &o->tun;
+	const gd_real v_ref = s->have_vx ? s->vx_mps : u->x[OBS_ST_VG] * o->scale[OBS_ST_VG];
+
+	s->v_ref_mps = v_ref;
 	if (!o->low_speed && v_ref < t->v_min_mps)
 		o->low_speed = 1;
-	if (o->low_speed) {
-		if (!have_vx || v_ref <= t->v_resume_mps) {
-			grid_time(o, dt);
-			mu_to_ukf(o);
-			set_kinematic(o, have_vx ? (v_ref > GD_R(0.0) ? v_ref : GD_R(0.0)) : GD_R(0.0),
-			              yaw, ay);
-			o->n.low_speed_steps++;
-			fill_output(o, status | OBS_STATUS_LOW_SPEED, ret);
-			o->last = *ret;
-			return 0;
-		}
-		set_kinematic(o, v_ref, yaw, ay);
-		o->low_speed = 0;
-		o->n.resets++;
-		status |= OBS_STATUS_FILTER_RESET;
+	if (!o->low_speed)
+		return 0;
+	if (!s->have_vx || v_ref <= t->v_resume_mps) {
+		grid_time(o, s->dt_s);
+		mu_to_ukf(o);
+		set_kinematic(o, s->have_vx ? (v_ref > GD_R(0.0) ? v_ref : GD_R(0.0)) : GD_R(0.0),
+		              s->yaw_rps, s->ay_mps2);
+		o->n.low_speed_steps++;
+		fill_output(o, s->status | OBS_STATUS_LOW_SPEED, ret);
+		o->last = *ret;
+		return 1;
 	}
+	set_kinematic(o, v_ref, s->yaw_rps, s->ay_mps2);
+	o->low_speed = 0;
+	o->n.resets++;
+	s->status |= OBS_STATUS_FILTER_RESET;
+	return 0;
+}
 
-	/* 5. predict; the model is the identity on the slow states, so their
-	 * means are put back exactly, not as the weighted sum's rounding.  mu
-	 * enters at its grid's mean and variance. */
-	grid_time(o, dt);
+/* What the UKF's recovery ladder did in this step's calls. */
+static void recovery_status(struct observer *o, struct obs_step *s)
+{
+	if (s->ukf_events)
+		s->status |= OBS_STATUS_RECOVERED;
+	if (s->ukf_events & UKF_EVENT_RESET) {
+		s->status |= OBS_STATUS_FILTER_RESET;
+		o->n.resets++;
+	}
+}
+
+/* 5. Predict; the model is the identity on the slow states, so their means
+ * are put back exactly, not as the weighted sum's rounding.  mu enters at
+ * its grid's mean and variance.  1 when the step ends here (the prediction
+ * failed: a fresh start, *ret filled). */
+static int predict(struct observer *o, struct obs_step *s, struct observer_output *ret)
+{
+	struct ukf *u = &o->ukf;
+	const int nx = o->nx;
+	gd_real mu_prior, gain_prior, cf, cr;
+	int rc;
+
+	grid_time(o, s->dt_s);
 	mu_to_ukf(o);
-	set_q(o, dt);
+	set_q(o, s->dt_s);
 	mu_prior = u->x[OBS_ST_MU];
 	gain_prior = nx > OBS_ST_AY_GAIN ? u->x[OBS_ST_AY_GAIN] : GD_R(0.0);
-	{
-		gd_real cf = u->x[OBS_ST_C_FRONT], cr = u->x[OBS_ST_C_REAR];
-
-		rc = ukf_predict(u, NULL, dt);
-		if (rc == 0) {
-			u->x[OBS_ST_MU] = mu_prior;
-			u->x[OBS_ST_C_FRONT] = cf;
-			u->x[OBS_ST_C_REAR] = cr;
-			if (nx > OBS_ST_AY_GAIN)
-				u->x[OBS_ST_AY_GAIN] = gain_prior;
-		}
-	}
-	if (rc < 0) {
-		/* cannot happen with finite inputs; should it, start afresh */
-		set_kinematic(o, v_ref, yaw, ay);
-		o->n.resets++;
-		fill_output(o, status | OBS_STATUS_FILTER_RESET, ret);
-		o->last = *ret;
+	cf = u->x[OBS_ST_C_FRONT];
+	cr = u->x[OBS_ST_C_REAR];
+	rc = ukf_predict(u, NULL, s->dt_s);
+	s->ukf_events |= u->events;
+	if (rc == 0) {
+		u->x[OBS_ST_MU] = mu_prior;
+		u->x[OBS_ST_C_FRONT] = cf;
+		u->x[OBS_ST_C_REAR] = cr;
+		if (nx > OBS_ST_AY_GAIN)
+			u->x[OBS_ST_AY_GAIN] = gain_prior;
+		s->status |= OBS_STATUS_RUNNING;
 		return 0;
 	}
-	status |= OBS_STATUS_RUNNING;
+	/* cannot happen with finite inputs; should it, start afresh */
+	set_kinematic(o, s->v_ref_mps, s->yaw_rps, s->ay_mps2);
+	o->n.resets++;
+	recovery_status(o, s);
+	fill_output(o, s->status | OBS_STATUS_FILTER_RESET, ret);
+	o->last = *ret;
+	return 1;
+}
 
-	/* 6. update with what was measured.  The stiffness is learned only while
-	 * every tyre is surely linear (the friction in use well below the lowest
-	 * plausible grip); otherwise it is a consider state.  The learned zeros'
-	 * uncertainty is measurement noise of the rows they correct. */
-	z[OBS_MEAS_VX] = vx;
-	z[OBS_MEAS_YAW_RATE] = yaw;
-	z[OBS_MEAS_AY] = ay;
-	if (have_vx)
+/* 6. Update with what was measured.  The stiffness is learned only while
+ * every tyre is surely linear (the friction in use well below the lowest
+ * plausible grip), and after the sensor zeros (an unknown steering zero
+ * would pass for a stiffness error); otherwise it is a consider state.  The
+ * learned zeros' uncertainty is measurement noise of the rows they correct.
+ * An outlier by mu's gate is taken by the fast states only. */
+static void update(struct observer *o, struct obs_step *s, struct observer_output *ret)
+{
+	struct ukf *u = &o->ukf;
+	const struct observer_tuning *t = &o->tun;
+	const int nx = o->nx;
+	gd_real z[OBS_MEAS_N];
+	unsigned mask = 0, hold;
+	struct ukf_update_info ui;
+	int rows, rc;
+
+	z[OBS_MEAS_VX] = s->vx_mps;
+	z[OBS_MEAS_YAW_RATE] = s->yaw_rps;
+	z[OBS_MEAS_AY] = s->ay_mps2;
+	if (s->have_vx)
 		mask |= 1u << OBS_MEAS_VX;
-	if (have_yaw)
+	if (s->have_yaw)
 		mask |= 1u << OBS_MEAS_YAW_RATE;
-	if (have_ay)
+	if (s->have_ay)
 		mask |= 1u << OBS_MEAS_AY;
 	{
 		gd_real sd_b = learn_line_sd(&o->zero_yaw, LEARN_A);
 		gd_real sd_a = learn_line_sd(&o->zero_ay, LEARN_A);
-		gd_real sd_g = learn_line_sd(&o->zero_ay, LEARN_B) * (ay - o->tilt_mps2);
+		gd_real sd_g = learn_line_sd(&o->zero_ay, LEARN_B) * (s->ay_mps2 - o->tilt_mps2);
 
 		u->r[OBS_MEAS_YAW_RATE * OBS_MEAS_N + OBS_MEAS_YAW_RATE] =
 			t->r_sd[OBS_MEAS_YAW_RATE] * t->r_sd[OBS_MEAS_YAW_RATE] + sd_b * sd_b;
 		u->r[OBS_MEAS_AY * OBS_MEAS_N + OBS_MEAS_AY] =
 			t->r_sd[OBS_MEAS_AY] * t->r_sd[OBS_MEAS_AY] + sd_a * sd_a + sd_g * sd_g;
 	}
-	/* the stiffness is learned after the sensor zeros: an unknown
-	 * steering zero would pass for a stiffness error */
-	learning = t->learn && vx > LEARN_MIN_VX_MPS && o->steady_s < STEADY_MIN_S &&
-	           learn_line_sd(&o->zero_yaw, LEARN_A) <= STIFF_YAW_ZERO_KNOWN_RPS &&
-	           learn_line_sd(&o->zero_steer, LEARN_A) <= STIFF_STEER_ZERO_KNOWN_RAD &&
-	           tyres_linear(o, mu_low);
-	hold = (1u << OBS_ST_MU) | (learning ? 0u : (1u << OBS_ST_C_FRONT) | (1u << OBS_ST_C_REAR));
-	if (mask) {
-		int rows = (have_vx ? 1 : 0) + (have_yaw ? 1 : 0) + (have_ay ? 1 : 0);
-
-		u->hold_mask = hold;
-		u->nis_gate = o->mu_gate[rows];
-		rc = ukf_update(u, z, mask, NULL, &ui);
-		if (rc == -EAGAIN) {
-			/* an outlier: the fast states take it, mu and the stiffness not */
-			gated = 1;
-			o->n.mu_gated++;
-			status |= OBS_STATUS_MU_GATED;
-			u->hold_mask = hold | (1u << OBS_ST_MU) | (1u << OBS_ST_C_FRONT) |
-			               (1u << OBS_ST_C_REAR) |
-			               (nx > OBS_ST_AY_GAIN ? 1u << OBS_ST_AY_GAIN : 0u);
-			u->nis_gate = GD_R(0.0);
-			rc = ukf_update(u, z, mask, NULL, &ui);
-		}
-		u->hold_mask = 0;
+	s->learning = t->learn && s->vx_mps > LEARN_MIN_VX_MPS && o->steady_s < STEADY_MIN_S &&
+	              learn_line_sd(&o->zero_yaw, LEARN_A) <= STIFF_YAW_ZERO_KNOWN_RPS &&
+	              learn_line_sd(&o->zero_steer, LEARN_A) <= STIFF_STEER_ZERO_KNOWN_RAD &&
+	              tyres_linear(o, s->mu_low);
+	if (!mask)
+		return;
+	hold = (1u << OBS_ST_MU) |
+	       (s->learning ? 0u : (1u << OBS_ST_C_FRONT) | (1u << OBS_ST_C_REAR));
+	rows = (s->have_vx ? 1 : 0) + (s->have_yaw ? 1 : 0) + (s->have_ay ? 1 : 0);
+	u->hold_mask = hold;
+	u->nis_gate = o->mu_gate[rows];
+	rc = ukf_update(u, z, mask, NULL, &ui);
+	s->ukf_events |= u->events;
+	if (rc == -EAGAIN) {
+		/* an outlier: the fast states take it, mu and the stiffness not */
+		s->gated = 1;
+		o->n.mu_gated++;
+		s->status |= OBS_STATUS_MU_GATED;
+		u->hold_mask = hold | (1u << OBS_ST_MU) | (1u << OBS_ST_C_FRONT) |
+		               (1u << OBS_ST_C_REAR) |
+		               (nx > OBS_ST_AY_GAIN ? 1u << OBS_ST_AY_GAIN : 0u);
 		u->nis_gate = GD_R(0.0);
-		if (rc == 0) {
-			status |= OBS_STATUS_UPDATED;
-			ret->nis = ui.nis;
-			ret->nis_dof = ui.nz_used;
-			if (learning && !gated) {
-				status |= OBS_STATUS_LEARNING;
-				o->n.learn_steps++;
-				o->c_evidence_s += dt;
-			}
-		} else {
-			o->n.update_failures++;
-		}
+		rc = ukf_update(u, z, mask, NULL, &ui);
+		s->ukf_events |= u->events;
 	}
+	u->hold_mask = 0;
+	u->nis_gate = GD_R(0.0);
+	if (rc != 0) {
+		o->n.update_failures++;
+		return;
+	}
+	s->status |= OBS_STATUS_UPDATED;
+	ret->nis = ui.nis;
+	ret->nis_dof = ui.nz_used;
+	if (s->learning && !s->gated) {
+		s->status |= OBS_STATUS_LEARNING;
+		o->n.learn_steps++;
+		o->c_evidence_s += s->dt_s;
+	}
+}
 
-	/* 7. mu's grid takes the tyres' evidence (docs/model.md, "Honest mu"):
-	 * every GRID_PERIOD_STEPS, unless an outlier came in since; never below the
-	 * friction in use; observable when its sd is small */
-	if (gated)
+/* 7. mu's grid takes the tyres' evidence (docs/model.md, "Honest mu"): every
+ * GRID_PERIOD_STEPS, unless an outlier came in since; never below the
+ * friction in use; observable when its sd is small.  Returns the share of
+ * mu's variance this step removed (0 when the grid did not take evidence). */
+static gd_real grid_update(struct observer *o, struct obs_step *s)
+{
+	const gd_real floor = o->mu_used_mps2 / VEHICLE_G_MPS2 - o->tun.mu_used_margin;
+	gd_real var_prior, var_post, info = GD_R(0.0);
+
+	if (s->gated)
 		o->grid_gated = 1;
-	{
-		gd_real floor = o->mu_used_mps2 / VEHICLE_G_MPS2 - t->mu_used_margin;
+	if ((s->status & OBS_STATUS_UPDATED) && o->grid_steps >= GRID_PERIOD_STEPS) {
+		/* counted when the friction in use takes a share of the
+		 * distribution away */
+		if (floor > mugrid_quantile(&o->mu_grid, GD_R(0.02)))
+			o->n.mu_raised++;
+		var_prior = o->mu_grid.sd * o->mu_grid.sd;
+		if (!o->grid_gated) {
+			grid_evidence(o, o->grid_elapsed_s, floor);
+		} else {
+			gd_real bias[MUGRID_AXLES][MUGRID_BIASES];
 
-		if ((status & OBS_STATUS_UPDATED) && o->grid_steps >= GRID_PERIOD_STEPS) {
-			/* counted when the friction in use takes a share of the
-			 * distribution away */
-			if (floor > mugrid_quantile(&o->mu_grid, GD_R(0.02)))
-				o->n.mu_raised++;
-			var_prior = o->mu_grid.sd * o->mu_grid.sd;
-			if (!o->grid_gated) {
-				grid_evidence(o, o->grid_elapsed_s, floor);
-			} else {
-				gd_real bias[MUGRID_AXLES][MUGRID_BIASES];
-
-				grid_bias_var(o, bias);
-				(void)mugrid_posterior(&o->mu_grid, (const gd_real(*)[MUGRID_BIASES])bias, floor);
-			}
-			o->grid_elapsed_s = GD_R(0.0);
-			o->grid_steps = 0;
-			o->grid_gated = 0;
-			var_post = o->mu_grid.sd * o->mu_grid.sd;
-			if (var_prior > GD_R(0.0) && var_post < var_prior)
-				info = GD_R(1.0) - var_post / var_prior;
+			grid_bias_var(o, bias);
+			(void)mugrid_posterior(&o->mu_grid, (const gd_real(*)[MUGRID_BIASES])bias, floor);
 		}
+		o->grid_elapsed_s = GD_R(0.0);
+		o->grid_steps = 0;
+		o->grid_gated = 0;
+		var_post = o->mu_grid.sd * o->mu_grid.sd;
+		if (var_prior > GD_R(0.0) && var_post < var_prior)
+			info = GD_R(1.0) - var_post / var_prior;
 	}
-	u->x[OBS_ST_MU] = o->mu_grid.mean;
-	if (o->mu_grid.sd <= t->mu_obs_max_sd) {
-		status |= OBS_STATUS_MU_OBSERVABLE;
+	o->ukf.x[OBS_ST_MU] = o->mu_grid.mean;
+	if (o->mu_grid.sd <= o->tun.mu_obs_max_sd) {
+		s->status |= OBS_STATUS_MU_OBSERVABLE;
 		o->n.mu_observable_steps++;
 	}
+	return info;
+}
 
-	/* 8. what the UKF's recovery ladder did */
-	rec = u->n.chol_jitter + u->n.chol_reset + u->n.innov_fail;
-	if (rec != o->ukf_recoveries_seen) {
-		status |= OBS_STATUS_RECOVERED;
-		o->ukf_recoveries_seen = rec;
-	}
-	if (u->n.chol_reset != o->ukf_resets_seen) {
-		status |= OBS_STATUS_FILTER_RESET;
-		o->n.resets += u->n.chol_reset - o->ukf_resets_seen;
-		o->ukf_resets_seen = u->n.chol_reset;
-	}
+int observer_step(struct observer *o, const struct observer_input *in,
+                  struct observer_output *ret)
+{
+	struct obs_step s = {0};
+	gd_real info;
 
-	fill_output(o, status, ret);
+	assert(o && in && ret);
+	o->n.steps++;
+	ret->nis = GD_R(0.0);
+	ret->nis_dof = 0;
+	ret->mu_info = GD_R(0.0);
+
+	if (take_inputs(o, in, &s) < 0)
+		return refuse_step(o, in, ret);
+	model_inputs(o, in, &s);
+	friction_in_use(o, &s);
+	if (o->tun.learn)
+		learn_zeros(o, in, s.have_yaw, s.have_ay, s.wheel_mask, s.vx_mps,
+		            o->tun.lin_util_max * s.mu_low * VEHICLE_G_MPS2, s.dt_s);
+	if (low_speed_hold(o, &s, ret))
+		return 0;
+	if (predict(o, &s, ret))
+		return 0;
+	update(o, &s, ret);
+	info = grid_update(o, &s);
+	recovery_status(o, &s);
+
+	fill_output(o, s.status, ret);
 	ret->mu_info = info;
 	o->last = *ret;
 	return 0;

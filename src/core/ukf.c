@@ -127,6 +127,7 @@ int ukf_init(struct ukf *u, const struct ukf_config *cfg)
 	u->h = cfg->h;
 	u->ctx = cfg->ctx;
 	u->nis_gate = GD_R(0);
+	u->events = 0;
 	ukf_reset(u);
 	return 0;
 }
@@ -203,12 +204,14 @@ static void ukf_recover(struct ukf *u)
 				for (int i = 0; i < nx; i++)
 					u->p[i * nx + i] += d;
 				u->n.chol_jitter++;
+				u->events |= UKF_EVENT_JITTER;
 				return;
 			}
 		}
 	}
 
 	u->n.chol_reset++;
+	u->events |= UKF_EVENT_RESET;
 	memcpy(u->p, u->p0, sizeof(u->p));
 	if (!la_all_finite(u->x, nx))
 		memcpy(u->x, u->x0, sizeof(u->x));
@@ -390,6 +393,7 @@ UKF_INLINE int ukf_predict_n(struct ukf *u, const gd_real *uin, gd_real dt, cons
 int ukf_predict(struct ukf *u, const gd_real *uin, gd_real dt)
 {
 	assert(u && u->nx > 0 && u->nx <= UKF_NX_MAX);
+	u->events = 0;
 	if (!(dt >= GD_R(0) && dt <= GD_REAL_MAX) || (u->nu > 0 && !uin) ||
 	    !la_all_finite(uin, u->nu)) {
 		u->n.rejected_input++;
@@ -503,6 +507,7 @@ UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, co
 	gd_real ls[UKF_NZ_MAX * UKF_NZ_MAX]; /* its Cholesky factor */
 	if (la_chol_scaled(ls, m, s, m, GD_R(1), m, NULL) < 0) {
 		u->n.innov_fail++;
+		u->events |= UKF_EVENT_INNOV_FAIL;
 		return -EDOM;
 	}
 
@@ -594,6 +599,7 @@ UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, co
 		memset(ret, 0, sizeof(*ret));
 		ret->nis = nis;
 		ret->nz_used = m;
+		ret->events = u->events;
 		for (int k = 0; k < m; k++) {
 			ret->innov[rows[k]] = nu[k];
 			ret->innov_sd[rows[k]] = GD_SQRT(s[k * m + k]);
@@ -606,6 +612,7 @@ int ukf_update(struct ukf *u, const gd_real *z, unsigned mask, const gd_real *ui
                struct ukf_update_info *ret)
 {
 	assert(u && u->nx > 0 && u->nx <= UKF_NX_MAX && z);
+	u->events = 0;
 	const int nz = u->nz;
 	int rows[UKF_NZ_MAX];
 	int m = 0;

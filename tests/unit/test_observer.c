@@ -505,8 +505,11 @@ static void test_recovery_visible(void **state)
 				o.ukf.p[i * o.nx + i] = GD_R(-1.0);
 		}
 		slalom_step(&o, &tp, &ts, k, &e);
-		if (e.status & OBS_STATUS_RECOVERED)
+		if (e.status & OBS_STATUS_RECOVERED) {
 			recovered++;
+			/* reported in the step in which the UKF recovered */
+			assert_int_equal(k, 200);
+		}
 		assert_true(e.mu_sd >= GD_R(0.0) && e.beta_sd_rad >= GD_R(0.0));
 	}
 	assert_true(recovered >= 1);

@@ -545,6 +545,7 @@ static void test_recovery_jitter(void **state)
 	assert_int_equal(ukf_predict(&u, uin, GD_R(DT)), 0);
 	assert_int_equal(u.n.chol_jitter, 1);
 	assert_int_equal(u.n.chol_reset, 0);
+	assert_int_equal(u.events, UKF_EVENT_JITTER);
 	assert_true(la_all_finite(u.x, S_N) && la_all_finite(u.p, S_N * S_N));
 	/* Not reset: P still carries the near-unit correlation. */
 	assert_true(u.p[S_PY * S_N + S_VY] > GD_R(0.9));
@@ -552,9 +553,15 @@ static void test_recovery_jitter(void **state)
 	u.p[S_PX * S_N + S_VX] = u.p[S_VX * S_N + S_PX] =
 		GD_SQRT(u.p[S_PX * S_N + S_PX] * u.p[S_VX * S_N + S_VX]) * (GD_R(1) + delta);
 	gd_real z[M_N] = {u.x[S_PX], u.x[S_PY], u.x[S_VX]};
-	assert_int_equal(ukf_update(&u, z, 0x7, uin, NULL), 0);
+	struct ukf_update_info ui;
+	assert_int_equal(ukf_update(&u, z, 0x7, uin, &ui), 0);
 	assert_int_equal(u.n.chol_jitter, 2);
 	assert_int_equal(u.n.chol_reset, 0);
+	assert_int_equal(ui.events, UKF_EVENT_JITTER);
+	/* The next call reports only what it did itself. */
+	assert_int_equal(ukf_predict(&u, uin, GD_R(DT)), 0);
+	assert_int_equal(u.events, 0);
+	assert_int_equal(u.n.chol_jitter, 2);
 	assert_true(la_all_finite(u.x, S_N) && la_all_finite(u.p, S_N * S_N));
 	assert_true(is_spd(&u));
 }
@@ -578,6 +585,8 @@ static void test_recovery_reset(void **state)
 	assert_int_equal(ukf_predict(&ref, uin, GD_R(DT)), 0);
 	assert_int_equal(u.n.chol_reset, 1);
 	assert_int_equal(u.n.chol_jitter, 0);
+	assert_int_equal(u.events, UKF_EVENT_RESET);
+	assert_int_equal(ref.events, 0);
 	assert_memory_equal(u.x, ref.x, sizeof(u.x));
 	assert_memory_equal(u.p, ref.p, sizeof(u.p));
 
@@ -731,6 +740,7 @@ static void test_innovation_not_spd(void **state)
 	const gd_real uin[I_N] = {0, 0};
 	assert_int_equal(ukf_update(&u, z, 0x1, uin, NULL), -EDOM);
 	assert_int_equal(u.n.innov_fail, 1);
+	assert_int_equal(u.events, UKF_EVENT_INNOV_FAIL);
 	assert_same(&s, &u);
 }
 
