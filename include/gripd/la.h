@@ -35,40 +35,15 @@ int la_chol_scaled(gd_real *restrict l, int ldl, const gd_real *restrict a, int 
 /* Solve L y = b in place (b has n entries, L lower triangular with a nonzero
  * diagonal, as la_chol leaves it). */
 void la_solve_l(const gd_real *l, int n, int ldl, gd_real *b);
-/* Solve L^T y = b in place. */
-void la_solve_lt(const gd_real *l, int n, int ldl, gd_real *b);
-/* Solve L Y = B in place for the n x nrhs matrix B (leading dimension ldb). */
-void la_solve_l_m(const gd_real *l, int n, int ldl, gd_real *b, int nrhs, int ldb);
-/* Solve L^T Y = B in place for the n x nrhs matrix B. */
-void la_solve_lt_m(const gd_real *l, int n, int ldl, gd_real *b, int nrhs, int ldb);
 
 /* a := (a + a^T) / 2, exactly symmetric afterwards. */
 void la_symmetrise(gd_real *a, int n, int lda);
-/* Copy the lower triangle onto the upper one (a symmetric matrix kept as its
- * lower triangle becomes a full one). */
-void la_mirror_lower(gd_real *a, int n, int lda);
 
 /* 1 when all n entries of v are finite, 0 otherwise. */
 int la_all_finite(const gd_real *v, int n);
 /* 1 when every entry of the lower triangle of a is finite. */
 int la_lower_all_finite(const gd_real *a, int n, int lda);
 
-/* Lower triangle of C (n x n) += sum over the k rows a_i of A (k x n):
- * w_i a_i a_i^T, with w the k weights or NULL for all ones. */
-void la_syrk_lower(gd_real *c, int n, int ldc, const gd_real *a, int k, int lda,
-                   const gd_real *w);
-/* Lower triangle of C (n x n) -= W^T W for W (k x n). */
-void la_syrk_t_sub_lower(gd_real *c, int n, int ldc, const gd_real *w, int k, int ldw);
-/* C (n x m) = s * L B for L lower triangular (n x n) and B (n x m). */
-void la_trmm_l(gd_real *c, int ldc, gd_real s, const gd_real *l, int n, int ldl,
-               const gd_real *b, int m, int ldb);
-/* y (n) += W^T x for W (k x n) and x (k). */
-void la_gemv_t_add(gd_real *y, const gd_real *w, int k, int n, int ldw, const gd_real *x);
-/* y (n) = A x for A (n x m) and x (m). */
-void la_gemv(gd_real *y, const gd_real *a, int n, int m, int lda, const gd_real *x);
-/* C (n x p) = A B for A (n x m) and B (m x p); C must not alias A or B. */
-void la_gemm(gd_real *c, int ldc, const gd_real *a, int n, int m, int lda, const gd_real *b,
-             int p, int ldb);
 /* Dot product of two n-vectors. */
 gd_real la_dot(const gd_real *x, const gd_real *y, int n);
 

@@ -124,49 +124,6 @@ void la_solve_l(const gd_real *l, int n, int ldl, gd_real *b)
 	}
 }
 
-void la_solve_lt(const gd_real *l, int n, int ldl, gd_real *b)
-{
-	for (int i = n - 1; i >= 0; i--) {
-		gd_real s = b[i];
-		for (int k = i + 1; k < n; k++)
-			s -= l[(ptrdiff_t)k * ldl + i] * b[k];
-		b[i] = s / l[(ptrdiff_t)i * ldl + i];
-	}
-}
-
-void la_solve_l_m(const gd_real *l, int n, int ldl, gd_real *b, int nrhs, int ldb)
-{
-	for (int i = 0; i < n; i++) {
-		const gd_real *ri = l + (ptrdiff_t)i * ldl;
-		gd_real *bi = b + (ptrdiff_t)i * ldb;
-		for (int k = 0; k < i; k++) {
-			const gd_real lik = ri[k];
-			const gd_real *bk = b + (ptrdiff_t)k * ldb;
-			for (int c = 0; c < nrhs; c++)
-				bi[c] -= lik * bk[c];
-		}
-		const gd_real inv = GD_R(1) / ri[i];
-		for (int c = 0; c < nrhs; c++)
-			bi[c] *= inv;
-	}
-}
-
-void la_solve_lt_m(const gd_real *l, int n, int ldl, gd_real *b, int nrhs, int ldb)
-{
-	for (int i = n - 1; i >= 0; i--) {
-		gd_real *bi = b + (ptrdiff_t)i * ldb;
-		for (int k = i + 1; k < n; k++) {
-			const gd_real lki = l[(ptrdiff_t)k * ldl + i];
-			const gd_real *bk = b + (ptrdiff_t)k * ldb;
-			for (int c = 0; c < nrhs; c++)
-				bi[c] -= lki * bk[c];
-		}
-		const gd_real inv = GD_R(1) / l[(ptrdiff_t)i * ldl + i];
-		for (int c = 0; c < nrhs; c++)
-			bi[c] *= inv;
-	}
-}
-
 void la_symmetrise(gd_real *a, int n, int lda)
 {
 	for (int i = 0; i < n; i++)
@@ -175,13 +132,6 @@ void la_symmetrise(gd_real *a, int n, int lda)
 			a[(ptrdiff_t)i * lda + j] = m;
 			a[(ptrdiff_t)j * lda + i] = m;
 		}
-}
-
-void la_mirror_lower(gd_real *a, int n, int lda)
-{
-	for (int i = 0; i < n; i++)
-		for (int j = 0; j < i; j++)
-			a[(ptrdiff_t)j * lda + i] = a[(ptrdiff_t)i * lda + j];
 }
 
 int la_all_finite(const gd_real *v, int n)
@@ -203,84 +153,6 @@ int la_lower_all_finite(const gd_real *a, int n, int lda)
 			s += ri[j] - ri[j];
 	}
 	return s == GD_R(0);
-}
-
-void la_syrk_lower(gd_real *c, int n, int ldc, const gd_real *a, int k, int lda,
-                   const gd_real *w)
-{
-	for (int p = 0; p < k; p++) {
-		const gd_real *ap = a + (ptrdiff_t)p * lda;
-		const gd_real wp = w ? w[p] : GD_R(1);
-		for (int i = 0; i < n; i++) {
-			const gd_real s = wp * ap[i];
-			gd_real *ci = c + (ptrdiff_t)i * ldc;
-			for (int j = 0; j <= i; j++)
-				ci[j] += s * ap[j];
-		}
-	}
-}
-
-void la_syrk_t_sub_lower(gd_real *c, int n, int ldc, const gd_real *w, int k, int ldw)
-{
-	for (int p = 0; p < k; p++) {
-		const gd_real *wp = w + (ptrdiff_t)p * ldw;
-		for (int i = 0; i < n; i++) {
-			const gd_real s = wp[i];
-			gd_real *ci = c + (ptrdiff_t)i * ldc;
-			for (int j = 0; j <= i; j++)
-				ci[j] -= s * wp[j];
-		}
-	}
-}
-
-void la_trmm_l(gd_real *c, int ldc, gd_real s, const gd_real *l, int n, int ldl,
-               const gd_real *b, int m, int ldb)
-{
-	for (int i = 0; i < n; i++) {
-		const gd_real *li = l + (ptrdiff_t)i * ldl;
-		gd_real *ci = c + (ptrdiff_t)i * ldc;
-		for (int q = 0; q < m; q++)
-			ci[q] = GD_R(0);
-		for (int k = 0; k <= i; k++) {
-			const gd_real lik = s * li[k];
-			const gd_real *bk = b + (ptrdiff_t)k * ldb;
-			for (int q = 0; q < m; q++)
-				ci[q] += lik * bk[q];
-		}
-	}
-}
-
-void la_gemv_t_add(gd_real *y, const gd_real *w, int k, int n, int ldw, const gd_real *x)
-{
-	for (int p = 0; p < k; p++) {
-		const gd_real *wp = w + (ptrdiff_t)p * ldw;
-		const gd_real xp = x[p];
-		for (int i = 0; i < n; i++)
-			y[i] += wp[i] * xp;
-	}
-}
-
-void la_gemv(gd_real *y, const gd_real *a, int n, int m, int lda, const gd_real *x)
-{
-	for (int i = 0; i < n; i++)
-		y[i] = la_dot(a + (ptrdiff_t)i * lda, x, m);
-}
-
-void la_gemm(gd_real *c, int ldc, const gd_real *a, int n, int m, int lda, const gd_real *b,
-             int p, int ldb)
-{
-	for (int i = 0; i < n; i++) {
-		gd_real *ci = c + (ptrdiff_t)i * ldc;
-		const gd_real *ai = a + (ptrdiff_t)i * lda;
-		for (int q = 0; q < p; q++)
-			ci[q] = GD_R(0);
-		for (int k = 0; k < m; k++) {
-			const gd_real aik = ai[k];
-			const gd_real *bk = b + (ptrdiff_t)k * ldb;
-			for (int q = 0; q < p; q++)
-				ci[q] += aik * bk[q];
-		}
-	}
 }
 
 gd_real la_dot(const gd_real *x, const gd_real *y, int n)

@@ -1,5 +1,6 @@
 /* Unit tests of the small dense linear algebra (la_): Cholesky on random SPD
- * matrices and its refusal of others, triangular solves, products. */
+ * matrices and its refusal of others, the triangular solve, the helpers the
+ * UKF uses. */
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
@@ -227,26 +228,9 @@ static void test_solves_known(void **state)
 	la_solve_l(l, 3, 3, b);
 	assert_true(fabs((double)b[0] - 1.0) < 1e-6 && fabs((double)b[1] + 2.0) < 1e-6 &&
 	            fabs((double)b[2] - 0.5) < 1e-6);
-	/* L^T y = c with y = [1 -2 0.5]: c = L^T y = [2-2-0.5, -6+1, 2] = [-0.5 -5 2]. */
-	gd_real c[3] = {-0.5, -5, 2};
-	la_solve_lt(l, 3, 3, c);
-	assert_true(fabs((double)c[0] - 1.0) < 1e-6 && fabs((double)c[1] + 2.0) < 1e-6 &&
-	            fabs((double)c[2] - 0.5) < 1e-6);
-	/* Two right-hand sides at once, leading dimension 3 for 2 columns. */
-	gd_real m[9] = {2, -0.5, 77, -5, 7, 77, -3, 2, 77};
-	gd_real mt[9] = {-0.5, 2, 77, -5, -5, 77, 2, -3, 77};
-	la_solve_l_m(l, 3, 3, m, 2, 3);
-	la_solve_lt_m(l, 3, 3, mt, 2, 3);
-	const double want[3] = {1, -2, 0.5};
-	for (int i = 0; i < 3; i++) {
-		assert_true(fabs((double)m[i * 3] - want[i]) < 1e-6);
-		assert_true(fabs((double)mt[i * 3] - want[i]) < 1e-6);
-		assert_true(m[i * 3 + 2] == 77 && mt[i * 3 + 2] == 77);
-	}
 }
 
-/* Random L from la_chol, random X: solving L Y = L X and L^T Y = L^T X
- * gives X back. */
+/* Random L from la_chol, random x: solving L y = L x gives x back. */
 static void test_solves_random(void **state)
 {
 	(void)state;
@@ -258,106 +242,21 @@ static void test_solves_random(void **state)
 			for (int i = 0; i < n; i++)
 				for (int j = i + 1; j < n; j++)
 					l[i * n + j] = GD_R(0);
-			enum { NRHS = 3 };
-			gd_real x[N * NRHS], b[N * NRHS], bt[N * NRHS], v[N], vt[N];
-			for (int i = 0; i < n * NRHS; i++)
-				x[i] = (gd_real)test_rng_range(&rng, -1, 1);
+			gd_real x[N], v[N];
 			for (int i = 0; i < n; i++)
-				for (int c = 0; c < NRHS; c++) {
-					double s = 0, st = 0;
-					for (int k = 0; k < n; k++) {
-						s += (double)l[i * n + k] * (double)x[k * NRHS + c];
-						st += (double)l[k * n + i] * (double)x[k * NRHS + c];
-					}
-					b[i * NRHS + c] = (gd_real)s;
-					bt[i * NRHS + c] = (gd_real)st;
-				}
+				x[i] = (gd_real)test_rng_range(&rng, -1, 1);
 			for (int i = 0; i < n; i++) {
-				v[i] = b[i * NRHS];
-				vt[i] = bt[i * NRHS];
-			}
-			la_solve_l_m(l, n, n, b, NRHS, NRHS);
-			la_solve_lt_m(l, n, n, bt, NRHS, NRHS);
-			la_solve_l(l, n, n, v);
-			la_solve_lt(l, n, n, vt);
-			/* The factor's condition number is at most sqrt(2n/0.5). */
-			const double tol = 1e3 * TOL * n;
-			for (int i = 0; i < n; i++) {
-				for (int c = 0; c < NRHS; c++) {
-					assert_true(fabs((double)(b[i * NRHS + c] - x[i * NRHS + c])) < tol);
-					assert_true(fabs((double)(bt[i * NRHS + c] - x[i * NRHS + c])) < tol);
-				}
-				assert_true(fabs((double)(v[i] - x[i * NRHS])) < tol);
-				assert_true(fabs((double)(vt[i] - x[i * NRHS])) < tol);
-			}
-		}
-	}
-}
-
-static void test_products(void **state)
-{
-	(void)state;
-	enum { K = 5, M = 3 };
-	for (int n = 1; n <= N; n++) {
-		gd_real a[K * N], w[K], c[N * N], c2[N * N], l[N * N], b[N * M], t[N * M];
-		gd_real x[K], y[N], y2[N];
-		for (int i = 0; i < K * n; i++)
-			a[i] = (gd_real)test_rng_range(&rng, -1, 1);
-		for (int i = 0; i < K; i++) {
-			w[i] = (gd_real)test_rng_range(&rng, -1, 2);
-			x[i] = (gd_real)test_rng_range(&rng, -1, 1);
-		}
-		for (int i = 0; i < n * n; i++) {
-			c[i] = (gd_real)test_rng_range(&rng, -1, 1);
-			l[i] = (gd_real)test_rng_range(&rng, -1, 1);
-		}
-		for (int i = 0; i < n * M; i++)
-			b[i] = (gd_real)test_rng_range(&rng, -1, 1);
-		for (int i = 0; i < n; i++)
-			y[i] = y2[i] = (gd_real)test_rng_range(&rng, -1, 1);
-		memcpy(c2, c, sizeof(c));
-
-		la_syrk_lower(c2, n, n, a, K, n, w);
-		for (int i = 0; i < n; i++)
-			for (int j = 0; j < n; j++) {
-				double s = (double)c[i * n + j];
-				if (j <= i)
-					for (int p = 0; p < K; p++)
-						s += (double)w[p] * (double)a[p * n + i] * (double)a[p * n + j];
-				assert_true(fabs(s - (double)c2[i * n + j]) < 100 * TOL);
-			}
-		memcpy(c2, c, sizeof(c));
-		la_syrk_t_sub_lower(c2, n, n, a, K, n);
-		for (int i = 0; i < n; i++)
-			for (int j = 0; j <= i; j++) {
-				double s = (double)c[i * n + j];
-				for (int p = 0; p < K; p++)
-					s -= (double)a[p * n + i] * (double)a[p * n + j];
-				assert_true(fabs(s - (double)c2[i * n + j]) < 100 * TOL);
-			}
-		la_trmm_l(t, M, GD_R(-2), l, n, n, b, M, M);
-		for (int i = 0; i < n; i++)
-			for (int q = 0; q < M; q++) {
 				double s = 0;
 				for (int k = 0; k <= i; k++)
-					s += -2.0 * (double)l[i * n + k] * (double)b[k * M + q];
-				assert_true(fabs(s - (double)t[i * M + q]) < 100 * TOL);
+					s += (double)l[i * n + k] * (double)x[k];
+				v[i] = (gd_real)s;
 			}
-		la_gemv_t_add(y2, a, K, n, n, x);
-		for (int i = 0; i < n; i++) {
-			double s = (double)y[i];
-			for (int p = 0; p < K; p++)
-				s += (double)a[p * n + i] * (double)x[p];
-			assert_true(fabs(s - (double)y2[i]) < 100 * TOL);
+			la_solve_l(l, n, n, v);
+			/* The factor's condition number is at most sqrt(2n/0.5). */
+			const double tol = 1e3 * TOL * n;
+			for (int i = 0; i < n; i++)
+				assert_true(fabs((double)(v[i] - x[i])) < tol);
 		}
-		/* gemm and gemv against each other: (L B) e0 = L (B e0). */
-		gd_real g[N * M], col[N], lb[N];
-		la_gemm(g, M, l, n, n, n, b, M, M);
-		for (int i = 0; i < n; i++)
-			col[i] = b[i * M];
-		la_gemv(lb, l, n, n, n, col);
-		for (int i = 0; i < n; i++)
-			assert_true(fabs((double)(g[i * M] - lb[i])) < 100 * TOL);
 	}
 }
 
@@ -367,9 +266,9 @@ static void test_symmetry_and_finite(void **state)
 	gd_real a[9] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
 	la_symmetrise(a, 3, 3);
 	assert_true(a[1] == 3 && a[3] == 3 && a[2] == 5 && a[6] == 5 && a[5] == 7 && a[7] == 7);
-	gd_real b[9] = {1, 0, 0, 4, 5, 0, 7, 8, 9};
-	la_mirror_lower(b, 3, 3);
-	assert_true(b[1] == 4 && b[2] == 7 && b[5] == 8);
+	const gd_real x[3] = {1, -2, 0.5}, y[3] = {4, 1, -6};
+	assert_true(la_dot(x, y, 3) == GD_R(-1.0));
+	assert_true(la_dot(x, y, 0) == GD_R(0.0));
 	gd_real v[4] = {1, -2, 3, GD_REAL_MAX};
 	assert_true(la_all_finite(v, 4));
 	assert_true(la_all_finite(v, 0));
@@ -393,7 +292,6 @@ int main(void)
 		cmocka_unit_test(test_chol_nonfinite),
 		cmocka_unit_test(test_solves_known),
 		cmocka_unit_test(test_solves_random),
-		cmocka_unit_test(test_products),
 		cmocka_unit_test(test_symmetry_and_finite),
 	};
 	return cmocka_run_group_tests(tests, setup, NULL);
