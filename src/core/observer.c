@@ -1185,7 +1185,7 @@ static gd_real grid_update(struct observer *o, struct obs_step *s)
 int observer_step(struct observer *o, const struct observer_input *in,
                   struct observer_output *ret)
 {
-	struct obs_step s = {0};
+	struct obs_step s;
 	gd_real info;
 
 	assert(o && in && ret);
@@ -1193,6 +1193,12 @@ int observer_step(struct observer *o, const struct observer_input *in,
 	ret->nis = GD_R(0.0);
 	ret->nis_dof = 0;
 	ret->mu_info = GD_R(0.0);
+	/* what the stages read before they set it (the rest each sets first) */
+	s.ax_mps2 = s.ay_mps2 = s.yaw_rps = GD_R(0.0);
+	s.wheel_mask = 0;
+	s.gated = s.learning = 0;
+	s.ukf_events = 0;
+	s.status = 0;
 
 	if (take_inputs(o, in, &s) < 0)
 		return refuse_step(o, in, ret);

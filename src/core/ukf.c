@@ -148,13 +148,14 @@ int ukf_weights_nonnegative(const struct ukf *u)
 
 /*
  * The step.  Every routine below that loops over the state takes its size as
- * a parameter N, is always inlined, and is instantiated by ukf_predict and
- * ukf_update for each constant N = 1..UKF_NX_MAX (UKF_FOR_EACH_NX).  With a
- * constant N the compiler unrolls the short loops over the state (UKF_UNROLL)
- * and folds the index arithmetic: at the observer's size (8 or 9 states) the
- * loop overhead of the same code with a run-time n cost more than its
- * arithmetic.  The price is code size: about 120 kB of text for the ten
- * instances (most of it the largest sizes).
+ * a parameter N and is always inlined.  ukf_predict and ukf_update
+ * instantiate it for each constant N of UKF_FOR_EACH_NX, the sizes the
+ * observer runs at (10 states, 11 with the ay gain): with a constant N the
+ * compiler unrolls the short loops over the state (UKF_UNROLL) and folds the
+ * index arithmetic, which at these sizes costs more than the arithmetic with
+ * a run-time n.  Every other size runs the same code with N a run-time value
+ * (the default case): the same arithmetic, without the unrolling, and about
+ * 14 kB of text per size saved.
  */
 /* Unrolling is for the optimised builds; GCC at -O0 warns that it ignores
  * some of the annotations. */
@@ -176,8 +177,7 @@ typedef gd_real ukf_vec __attribute__((vector_size(16), may_alias));
 _Static_assert(UKF_NX_PAD >= UKF_NX_MAX && UKF_NX_PAD % 4 == 0,
                "UKF_NX_PAD holds a state in whole vectors of float and of double");
 #define UKF_INLINE static inline __attribute__((always_inline))
-#define UKF_FOR_EACH_NX(X) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11)
-_Static_assert(UKF_NX_MAX == 11, "UKF_FOR_EACH_NX lists every size up to UKF_NX_MAX");
+#define UKF_FOR_EACH_NX(X) X(10) X(11)
 
 /* The recovery ladder, when gamma^2 P did not factor: jitter scaled to the
  * diagonal, growing rung by rung, then P (and x, when it is not finite) back
@@ -390,6 +390,13 @@ UKF_INLINE int ukf_predict_n(struct ukf *u, const gd_real *uin, gd_real dt, cons
 	return 0;
 }
 
+/* Every size the observer does not use: the same code, N at run time, kept
+ * out of line so that the dispatch to the unrolled sizes stays light. */
+static __attribute__((noinline)) int ukf_predict_any(struct ukf *u, const gd_real *uin, gd_real dt)
+{
+	return ukf_predict_n(u, uin, dt, u->nx);
+}
+
 int ukf_predict(struct ukf *u, const gd_real *uin, gd_real dt)
 {
 	assert(u && u->nx > 0 && u->nx <= UKF_NX_MAX);
@@ -406,7 +413,7 @@ int ukf_predict(struct ukf *u, const gd_real *uin, gd_real dt)
 		UKF_FOR_EACH_NX(UKF_PREDICT_CASE)
 #undef UKF_PREDICT_CASE
 	default:
-		return -EINVAL;
+		return ukf_predict_any(u, uin, dt);
 	}
 }
 
@@ -550,7 +557,7 @@ UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, co
 		for (int r = 0; r < N; r++)
 			upd[r] = (hold >> r) & 1u ? GD_R(0) : GD_R(1);
 		/* x + W^T e, and sum_a w_a w_a^T (lower) into acc. */
-		gd_real xn[UKF_NX_MAX];
+		gd_real xn[UKF_NX_MAX] = {0}; /* all set below; GCC cannot see it for a run-time N */
 		_Alignas(16) gd_real acc[UKF_NX_MAX * PAD];
 		UKF_UNROLL
 		for (int r = 0; r < N; r++) {
@@ -608,6 +615,13 @@ UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, co
 	return rc;
 }
 
+static __attribute__((noinline)) int ukf_update_any(struct ukf *u, const gd_real *z,
+                                                    const int *rows, int m, const gd_real *uin,
+                                                    struct ukf_update_info *ret)
+{
+	return ukf_update_n(u, z, rows, m, uin, ret, u->nx);
+}
+
 int ukf_update(struct ukf *u, const gd_real *z, unsigned mask, const gd_real *uin,
                struct ukf_update_info *ret)
 {
@@ -640,6 +654,6 @@ int ukf_update(struct ukf *u, const gd_real *z, unsigned mask, const gd_real *ui
 		UKF_FOR_EACH_NX(UKF_UPDATE_CASE)
 #undef UKF_UPDATE_CASE
 	default:
-		return -EINVAL;
+		return ukf_update_any(u, z, rows, m, uin, ret);
 	}
 }
