@@ -146,16 +146,6 @@ void vehicle_tyre_forces(const struct vehicle_params *p, const struct vehicle_in
 void vehicle_step(const struct vehicle_params *p, const struct vehicle_inputs *in, gd_real mu,
                   struct vehicle_state *x);
 
-/* The lateral acceleration of the CG, m/s^2, that the forces of x produce
- * (sum of body-frame y forces / m; no roll). */
-gd_real vehicle_lateral_accel(const struct vehicle_params *p, const struct vehicle_inputs *in,
-                              const struct vehicle_state *x);
-
-/* What the sensors see of state x: the CG's longitudinal speed Vg cos(beta)
- * (m/s) and the lateral acceleration (as vehicle_lateral_accel). */
-void vehicle_measure(const struct vehicle_params *p, const struct vehicle_inputs *in,
-                     const struct vehicle_state *x, gd_real *ret_vx_mps, gd_real *ret_ay_mps2);
-
 /* Speed estimate at the CG's longitudinal axis (vx, m/s) from the four wheel
  * speeds (m/s, rolling speed of each wheel), the measured yaw rate, the
  * current sideslip estimate and ax.  valid_mask bit w set for a usable wheel

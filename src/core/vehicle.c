@@ -248,14 +248,6 @@ void vehicle_tyre_forces(const struct vehicle_params *p, const struct vehicle_in
 
 
 
-gd_real vehicle_lateral_accel(const struct vehicle_params *p, const struct vehicle_inputs *in,
-                              const struct vehicle_state *x)
-{
-	gd_real bx, by, mz;
-
-	vehicle_model_body_forces(p, in, x->fy_n, &bx, &by, &mz);
-	return by * in->per_mass;
-}
 
 
 int vehicle_vx_from_wheels(const struct vehicle_params *p, const struct vehicle_inputs *in,
@@ -342,8 +334,3 @@ void vehicle_step(const struct vehicle_params *p, const struct vehicle_inputs *i
 	vehicle_model_step(p, in, mu, GD_R(1.0), GD_R(1.0), x);
 }
 
-void vehicle_measure(const struct vehicle_params *p, const struct vehicle_inputs *in,
-                     const struct vehicle_state *x, gd_real *ret_vx_mps, gd_real *ret_ay_mps2)
-{
-	vehicle_model_measure(p, in, x, ret_vx_mps, ret_ay_mps2);
-}

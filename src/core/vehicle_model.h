@@ -1,5 +1,5 @@
 /* The hot part of the vehicle model, inline: vehicle.c wraps it as the
- * public vehicle_step and vehicle_measure, and the observer's process and
+ * public vehicle_step, and the observer's process and
  * measurement functions inline it, once per sigma point, so that the state
  * stays in registers.  Private to src/core.  Equations: docs/model.md. */
 #ifndef GRIPD_VEHICLE_MODEL_H
