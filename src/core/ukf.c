@@ -417,19 +417,19 @@ int ukf_predict(struct ukf *u, const gd_real *uin, gd_real dt)
 	}
 }
 
-UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, const int m,
-                            const gd_real *uin, struct ukf_update_info *ret, const int N)
+/* The update's sigma points redrawn from the predicted covariance, through
+ * h, into rows of nz; then, when the mask leaves rows out, packed into rows
+ * of m in place (row i moves down, never over a row not yet read). */
+UKF_INLINE void ukf_measure_points(struct ukf *u, const int *rows, const int m,
+                                   const gd_real *uin, const int N)
 {
 	const int nz = u->nz, nsig = 2 * N + 1;
-
-	/* Redraw sigma points from the predicted covariance, through h, into
-	 * rows of nz; then, when the mask leaves rows out, packed into rows of m
-	 * in place (row i moves down, never over a row not yet read). */
-	ukf_factor_p(u, N);
 	gd_real *restrict zs = u->zsig;
 	const ukf_measure_fn h = u->h;
 	void *ctx = u->ctx;
 	gd_real pp[UKF_NX_MAX], pm[UKF_NX_MAX];
+
+	ukf_factor_p(u, N);
 	memcpy(pp, u->x, sizeof(gd_real) * (size_t)N);
 	memcpy(pm, u->x, sizeof(gd_real) * (size_t)N);
 	h(zs, u->x, uin, ctx);
@@ -443,11 +443,17 @@ UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, co
 		for (int i = 0; i < nsig; i++)
 			for (int k = 0; k < m; k++)
 				zs[i * m + k] = zs[i * nz + rows[k]];
+}
 
-	/* Predicted measurement, as the mean in predict. */
+/* The predicted measurement zm (m rows), as the mean in predict; -ERANGE
+ * when it is not finite. */
+UKF_INLINE int ukf_measure_mean(struct ukf *u, const int m, gd_real *zm, const int N)
+{
+	const int nsig = 2 * N + 1;
+	const gd_real *restrict zs = u->zsig;
 	const gd_real w0 = u->wm[0], w = u->wm[1];
-	gd_real zm[UKF_NZ_MAX];
 	gd_real nf = GD_R(0);
+
 	for (int k = 0; k < m; k++) {
 		gd_real acc = GD_R(0);
 		UKF_UNROLL
@@ -460,146 +466,177 @@ UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, co
 		u->n.nonfinite_model++;
 		return -ERANGE;
 	}
+	return 0;
+}
 
-	/* Cross covariance.  The state deviations of the sigma points are
-	 * +-(gamma L) e_j, the centre's is zero, and every weight but the
-	 * centre's is w, so Pxz = w (gamma L) D with D_j = Z_{1+j} - Z_{1+n+j}
-	 * (the predicted mean cancels).  Kept transposed, m x N, ready for the
-	 * triangular solve. */
+/* Cross covariance.  The state deviations of the sigma points are
+ * +-(gamma L) e_j, the centre's is zero, and every weight but the centre's is
+ * w, so Pxz = w (gamma L) D with D_j = Z_{1+j} - Z_{1+n+j} (the predicted mean
+ * cancels).  Kept transposed in wt, m x N in rows of UKF_NX_PAD, ready for
+ * the triangular solve. */
+UKF_INLINE void ukf_cross_cov(const struct ukf *u, const int m, gd_real *restrict wt, const int N)
+{
 	enum { PAD = UKF_NX_PAD };
-	_Alignas(16) gd_real wt[UKF_NZ_MAX * PAD]; /* m x N, rows of PAD: Pxz^T, then W */
-	{
-		const gd_real wc = u->wc[1];
-		const gd_real *restrict l = u->l;
-		for (int k = 0; k < m; k++) {
-			gd_real d[UKF_NX_MAX];
-			UKF_UNROLL
-			for (int j = 0; j < N; j++)
-				d[j] = wc * (zs[(1 + j) * m + k] - zs[(1 + N + j) * m + k]);
-			gd_real *restrict wk = wt + k * PAD;
-			UKF_UNROLL
-			for (int r = 0; r < N; r++) {
-				gd_real acc = GD_R(0);
-				UKF_UNROLL
-				for (int j = 0; j <= r; j++)
-					acc += l[r * N + j] * d[j];
-				wk[r] = acc;
-			}
-			UKF_UNROLL
-			for (int r = N; r < PAD; r++)
-				wk[r] = GD_R(0);
-		}
-	}
+	const gd_real *restrict zs = u->zsig;
+	const gd_real wc = u->wc[1];
+	const gd_real *restrict l = u->l;
 
-	/* Innovation covariance S = R + wc0 dz0 dz0^T + w sum dz_i dz_i^T
-	 * (lower), from the deviations dz_i = Z_i - zm. */
+	for (int k = 0; k < m; k++) {
+		gd_real d[UKF_NX_MAX];
+		UKF_UNROLL
+		for (int j = 0; j < N; j++)
+			d[j] = wc * (zs[(1 + j) * m + k] - zs[(1 + N + j) * m + k]);
+		gd_real *restrict wk = wt + k * PAD;
+		UKF_UNROLL
+		for (int r = 0; r < N; r++) {
+			gd_real acc = GD_R(0);
+			UKF_UNROLL
+			for (int j = 0; j <= r; j++)
+				acc += l[r * N + j] * d[j];
+			wk[r] = acc;
+		}
+		UKF_UNROLL
+		for (int r = N; r < PAD; r++)
+			wk[r] = GD_R(0);
+	}
+}
+
+/* Innovation covariance S = R + wc0 dz0 dz0^T + w sum dz_i dz_i^T (lower,
+ * m x m), from the deviations dz_i = Z_i - zm (written over the points). */
+UKF_INLINE void ukf_innov_cov(struct ukf *u, const int *rows, const int m, const gd_real *zm,
+                              gd_real *s, const int N)
+{
+	const int nz = u->nz, nsig = 2 * N + 1;
+	gd_real *restrict zs = u->zsig;
+	const gd_real wc0 = u->wc[0], wc = u->wc[1];
+
 	for (int k = 0; k < m; k++) {
 		UKF_UNROLL
 		for (int i = 0; i < nsig; i++)
 			zs[i * m + k] -= zm[k];
 	}
-	gd_real s[UKF_NZ_MAX * UKF_NZ_MAX];
-	{
-		const gd_real wc0 = u->wc[0], wc = u->wc[1];
-		for (int a = 0; a < m; a++)
-			for (int b = 0; b <= a; b++) {
-				gd_real acc = GD_R(0);
-				UKF_UNROLL
-				for (int i = 1; i < nsig; i++)
-					acc += zs[i * m + a] * zs[i * m + b];
-				s[a * m + b] = u->r[rows[a] * nz + rows[b]] + wc0 * zs[a] * zs[b] +
-				               wc * acc;
-			}
+	for (int a = 0; a < m; a++)
+		for (int b = 0; b <= a; b++) {
+			gd_real acc = GD_R(0);
+			UKF_UNROLL
+			for (int i = 1; i < nsig; i++)
+				acc += zs[i * m + a] * zs[i * m + b];
+			s[a * m + b] = u->r[rows[a] * nz + rows[b]] + wc0 * zs[a] * zs[b] + wc * acc;
+		}
+}
+
+/* The gain applied: W = Ls^-1 Pxz^T (forward substitution, N right-hand
+ * sides, in wt), x + W^T e and P - W^T W, checked and committed.  Consider
+ * states (Schmidt): their gain rows are zero, so their mean stays and so
+ * does their block of P; the cross terms with the other states are updated
+ * as usual (docs/ukf.md).  -ERANGE (nothing changed) when the result is not
+ * finite. */
+UKF_INLINE int ukf_apply_gain(struct ukf *u, const int m, const gd_real *ls, gd_real *wt,
+                              const gd_real *e, const int N)
+{
+	enum { PAD = UKF_NX_PAD };
+	const int NB = (N + UKF_VL - 1) / UKF_VL;
+
+	for (int a = 0; a < m; a++) {
+		ukf_vec *wa = UKF_VEC(wt + a * PAD);
+		for (int b = 0; b < a; b++) {
+			const gd_real sab = ls[a * m + b];
+			const ukf_vec *wb = UKF_CVEC(wt + b * PAD);
+			UKF_UNROLL
+			for (int v = 0; v < NB; v++)
+				wa[v] -= sab * wb[v];
+		}
+		const gd_real inv = GD_R(1) / ls[a * m + a];
+		UKF_UNROLL
+		for (int v = 0; v < NB; v++)
+			wa[v] *= inv;
 	}
-	gd_real ls[UKF_NZ_MAX * UKF_NZ_MAX]; /* its Cholesky factor */
+	const unsigned hold = u->hold_mask;
+	gd_real upd[UKF_NX_MAX];
+	UKF_UNROLL
+	for (int r = 0; r < N; r++)
+		upd[r] = (hold >> r) & 1u ? GD_R(0) : GD_R(1);
+	/* x + W^T e, and sum_a w_a w_a^T (lower) into acc. */
+	gd_real xn[UKF_NX_MAX] = {0}; /* all set below; GCC cannot see it for a run-time N */
+	_Alignas(16) gd_real acc[UKF_NX_MAX * PAD];
+	UKF_UNROLL
+	for (int r = 0; r < N; r++) {
+		xn[r] = u->x[r];
+		UKF_UNROLL
+		for (int b = 0; b <= r / UKF_VL; b++)
+			UKF_VEC(acc + r * PAD)[b] = (ukf_vec){0};
+	}
+	for (int a = 0; a < m; a++) {
+		const gd_real *restrict wa = wt + a * PAD;
+		const ukf_vec *wav = UKF_CVEC(wa);
+		const gd_real ea = e[a];
+		UKF_UNROLL
+		for (int r = 0; r < N; r++) {
+			const gd_real war = wa[r];
+			xn[r] += upd[r] * war * ea;
+			ukf_vec *cr = UKF_VEC(acc + r * PAD);
+			UKF_UNROLL
+			for (int b = 0; b <= r / UKF_VL; b++)
+				cr[b] += war * wav[b];
+		}
+	}
+	/* P - W^T W (lower, in acc), checked, committed. */
+	const gd_real *restrict p = u->p;
+	gd_real nf = GD_R(0);
+	UKF_UNROLL
+	for (int r = 0; r < N; r++) {
+		nf += xn[r] - xn[r];
+		UKF_UNROLL
+		for (int k = 0; k <= r; k++) {
+			const gd_real keep = upd[r] + upd[k] > GD_R(0) ? GD_R(1) : GD_R(0);
+			const gd_real v = p[r * N + k] - keep * acc[r * PAD + k];
+			acc[r * PAD + k] = v;
+			nf += v - v;
+		}
+	}
+	if (nf != GD_R(0)) {
+		u->n.nonfinite_model++;
+		return -ERANGE;
+	}
+	ukf_commit(u, xn, acc, N);
+	u->n.updates++;
+	return 0;
+}
+
+UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, const int m,
+                            const gd_real *uin, struct ukf_update_info *ret, const int N)
+{
+	_Alignas(16) gd_real wt[UKF_NZ_MAX * UKF_NX_PAD]; /* m x N: Pxz^T, then W */
+	gd_real zm[UKF_NZ_MAX], s[UKF_NZ_MAX * UKF_NZ_MAX], ls[UKF_NZ_MAX * UKF_NZ_MAX];
+	gd_real nu[UKF_NZ_MAX], e[UKF_NZ_MAX];
+	int rc;
+
+	ukf_measure_points(u, rows, m, uin, N);
+	rc = ukf_measure_mean(u, m, zm, N);
+	if (rc < 0)
+		return rc;
+	ukf_cross_cov(u, m, wt, N);
+	ukf_innov_cov(u, rows, m, zm, s, N);
 	if (la_chol_scaled(ls, m, s, m, GD_R(1), m, NULL) < 0) {
 		u->n.innov_fail++;
 		u->events |= UKF_EVENT_INNOV_FAIL;
 		return -EDOM;
 	}
 
-	/* e = Ls^-1 nu, NIS = |e|^2. */
-	gd_real nu[UKF_NZ_MAX], e[UKF_NZ_MAX];
+	/* e = Ls^-1 nu, NIS = |e|^2; the gate, or the gain. */
 	for (int k = 0; k < m; k++) {
 		nu[k] = z[rows[k]] - zm[k];
 		e[k] = nu[k];
 	}
 	la_solve_l(ls, m, m, e);
 	const gd_real nis = la_dot(e, e, m);
-
-	int rc = 0;
 	if (u->nis_gate > GD_R(0) && !(nis <= u->nis_gate)) {
 		rc = -EAGAIN;
 		u->n.gated++;
 	} else {
-		/* W = Ls^-1 Pxz^T (forward substitution, N right-hand sides). */
-		const int NB = (N + UKF_VL - 1) / UKF_VL;
-		for (int a = 0; a < m; a++) {
-			ukf_vec *wa = UKF_VEC(wt + a * PAD);
-			for (int b = 0; b < a; b++) {
-				const gd_real sab = ls[a * m + b];
-				const ukf_vec *wb = UKF_CVEC(wt + b * PAD);
-				UKF_UNROLL
-				for (int v = 0; v < NB; v++)
-					wa[v] -= sab * wb[v];
-			}
-			const gd_real inv = GD_R(1) / ls[a * m + a];
-			UKF_UNROLL
-			for (int v = 0; v < NB; v++)
-				wa[v] *= inv;
-		}
-		/* Consider states (Schmidt): their gain rows are zero, so their
-		 * mean stays and so does their block of P; the cross terms with
-		 * the other states are updated as usual (docs/ukf.md). */
-		const unsigned hold = u->hold_mask;
-		gd_real upd[UKF_NX_MAX];
-		UKF_UNROLL
-		for (int r = 0; r < N; r++)
-			upd[r] = (hold >> r) & 1u ? GD_R(0) : GD_R(1);
-		/* x + W^T e, and sum_a w_a w_a^T (lower) into acc. */
-		gd_real xn[UKF_NX_MAX] = {0}; /* all set below; GCC cannot see it for a run-time N */
-		_Alignas(16) gd_real acc[UKF_NX_MAX * PAD];
-		UKF_UNROLL
-		for (int r = 0; r < N; r++) {
-			xn[r] = u->x[r];
-			UKF_UNROLL
-			for (int b = 0; b <= r / UKF_VL; b++)
-				UKF_VEC(acc + r * PAD)[b] = (ukf_vec){0};
-		}
-		for (int a = 0; a < m; a++) {
-			const gd_real *restrict wa = wt + a * PAD;
-			const ukf_vec *wav = UKF_CVEC(wa);
-			const gd_real ea = e[a];
-			UKF_UNROLL
-			for (int r = 0; r < N; r++) {
-				const gd_real war = wa[r];
-				xn[r] += upd[r] * war * ea;
-				ukf_vec *cr = UKF_VEC(acc + r * PAD);
-				UKF_UNROLL
-				for (int b = 0; b <= r / UKF_VL; b++)
-					cr[b] += war * wav[b];
-			}
-		}
-		/* P - W^T W (lower, in acc), checked, committed. */
-		const gd_real *restrict p = u->p;
-		gd_real nf2 = GD_R(0);
-		UKF_UNROLL
-		for (int r = 0; r < N; r++) {
-			nf2 += xn[r] - xn[r];
-			UKF_UNROLL
-			for (int k = 0; k <= r; k++) {
-				const gd_real keep = upd[r] + upd[k] > GD_R(0) ? GD_R(1) : GD_R(0);
-				const gd_real v = p[r * N + k] - keep * acc[r * PAD + k];
-				acc[r * PAD + k] = v;
-				nf2 += v - v;
-			}
-		}
-		if (nf2 != GD_R(0)) {
-			u->n.nonfinite_model++;
-			return -ERANGE;
-		}
-		ukf_commit(u, xn, acc, N);
-		u->n.updates++;
+		rc = ukf_apply_gain(u, m, ls, wt, e, N);
+		if (rc < 0)
+			return rc;
 	}
 
 	if (ret) {
