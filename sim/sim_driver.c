@@ -79,6 +79,31 @@ static double path_steer(struct sim_driver *d, const struct sim_vehicle_params *
 	return gain * (ff.curvature_per_m + 2.0 * e_prev / (ld * ld));
 }
 
+void sim_driver_speed(struct sim_driver *d, const struct sim_vehicle_params *vp, double v_ref, double a_ff,
+		      const double x[SIM_STATE_N], double dt_s, struct sim_vehicle_input *in)
+{
+	const struct sim_driver_params *p = &d->par;
+	double v = x[SIM_VX_MPS];
+	double err = v_ref - v;
+	d->speed_int_mps += err * dt_s;
+	double lim = 2.0 / fmax(p->speed_ki_per_s2, 1e-6); /* anti-windup: at most 2 m/s^2 from the integral */
+	d->speed_int_mps = fmax(-lim, fmin(lim, d->speed_int_mps));
+	double a_cmd = a_ff + p->speed_kp_per_s * err + p->speed_ki_per_s2 * d->speed_int_mps;
+	double m = vp->mass_kg;
+	double resist = 0.5 * vp->air_density_kg_m3 * vp->cda_m2 * v * fabs(v) + vp->rolling_resistance * m * SIM_G;
+	double f = m * a_cmd + resist;
+	double front, rear;
+	if (f >= 0.0) {
+		front = vp->drive_front_share;
+		rear = 1.0 - vp->drive_front_share;
+	} else {
+		front = vp->brake_front_share;
+		rear = 1.0 - vp->brake_front_share;
+	}
+	in->fx_cmd_n[SIM_FL] = in->fx_cmd_n[SIM_FR] = 0.5 * front * f;
+	in->fx_cmd_n[SIM_RL] = in->fx_cmd_n[SIM_RR] = 0.5 * rear * f;
+}
+
 void sim_driver_step(struct sim_driver *d, const struct sim_vehicle_params *vp, const struct sim_path *path,
 		     const struct sim_speed_profile *sp, const struct sim_sine_steer *sine,
 		     const double x[SIM_STATE_N], double t_s, double dt_s, struct sim_vehicle_input *in)
@@ -103,23 +128,5 @@ void sim_driver_step(struct sim_driver *d, const struct sim_vehicle_params *vp, 
 	/* speed */
 	double a_ff;
 	double v_ref = sim_speed_profile_at(sp, t_s, &a_ff);
-	double v = x[SIM_VX_MPS];
-	double err = v_ref - v;
-	d->speed_int_mps += err * dt_s;
-	double lim = 2.0 / fmax(p->speed_ki_per_s2, 1e-6); /* anti-windup: at most 2 m/s^2 from the integral */
-	d->speed_int_mps = fmax(-lim, fmin(lim, d->speed_int_mps));
-	double a_cmd = a_ff + p->speed_kp_per_s * err + p->speed_ki_per_s2 * d->speed_int_mps;
-	double m = vp->mass_kg;
-	double resist = 0.5 * vp->air_density_kg_m3 * vp->cda_m2 * v * fabs(v) + vp->rolling_resistance * m * SIM_G;
-	double f = m * a_cmd + resist;
-	double front, rear;
-	if (f >= 0.0) {
-		front = vp->drive_front_share;
-		rear = 1.0 - vp->drive_front_share;
-	} else {
-		front = vp->brake_front_share;
-		rear = 1.0 - vp->brake_front_share;
-	}
-	in->fx_cmd_n[SIM_FL] = in->fx_cmd_n[SIM_FR] = 0.5 * front * f;
-	in->fx_cmd_n[SIM_RL] = in->fx_cmd_n[SIM_RR] = 0.5 * rear * f;
+	sim_driver_speed(d, vp, v_ref, a_ff, x, dt_s, in);
 }

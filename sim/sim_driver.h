@@ -53,5 +53,9 @@ double sim_speed_profile_at(const struct sim_speed_profile *sp, double t_s, doub
 void sim_driver_step(struct sim_driver *d, const struct sim_vehicle_params *vp, const struct sim_path *path,
 		     const struct sim_speed_profile *sp, const struct sim_sine_steer *sine,
 		     const double x[SIM_STATE_N], double t_s, double dt_s, struct sim_vehicle_input *in);
+/* The speed control alone, toward v_ref (m/s) with the feed-forward
+ * acceleration a_ff (m/s^2): fills the longitudinal force commands of *in. */
+void sim_driver_speed(struct sim_driver *d, const struct sim_vehicle_params *vp, double v_ref, double a_ff,
+		      const double x[SIM_STATE_N], double dt_s, struct sim_vehicle_input *in);
 
 #endif

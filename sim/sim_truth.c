@@ -61,13 +61,9 @@ void sim_truth_switch(struct sim_truth *t, const struct sim_scenario *sc)
 	update_out(t);
 }
 
-void sim_truth_step(struct sim_truth *t)
+/* The step after the driver filled t->in (d0: the road-wheel angle before). */
+static void advance(struct sim_truth *t, double d0, double dt)
 {
-	double dt = SIM_TRUTH_DT_US * 1e-6;
-	double d0 = t->drv.delta_rad;
-	road_under_wheels(t);
-	sim_driver_step(&t->drv, &t->vp, &t->sc.path, &t->sc.speed, &t->sc.sine, t->x,
-			(double)(t->t_us - t->t0_us) * 1e-6, dt, &t->in);
 	double fsum = 0.0;
 	for (int w = 0; w < SIM_WHEEL_N; w++)
 		fsum += t->in.fx_cmd_n[w];
@@ -76,6 +72,29 @@ void sim_truth_step(struct sim_truth *t)
 	sim_vehicle_step(&t->vp, &t->in, t->x, dt);
 	t->t_us += SIM_TRUTH_DT_US;
 	update_out(t);
+}
+
+void sim_truth_step(struct sim_truth *t)
+{
+	double dt = SIM_TRUTH_DT_US * 1e-6;
+	double d0 = t->drv.delta_rad;
+	road_under_wheels(t);
+	sim_driver_step(&t->drv, &t->vp, &t->sc.path, &t->sc.speed, &t->sc.sine, t->x,
+			(double)(t->t_us - t->t0_us) * 1e-6, dt, &t->in);
+	advance(t, d0, dt);
+}
+
+void sim_truth_step_open(struct sim_truth *t, double delta_rad, double v_ref_mps, double a_ref_mps2, double mu)
+{
+	double dt = SIM_TRUTH_DT_US * 1e-6;
+	double d0 = t->drv.delta_rad;
+	for (int w = 0; w < SIM_WHEEL_N; w++)
+		t->in.mu[w] = mu;
+	t->drv.delta_rad = delta_rad;
+	t->in.delta_rad[SIM_FL] = t->in.delta_rad[SIM_FR] = delta_rad;
+	t->in.delta_rad[SIM_RL] = t->in.delta_rad[SIM_RR] = 0.0;
+	sim_driver_speed(&t->drv, &t->vp, v_ref_mps, a_ref_mps2, t->x, dt, &t->in);
+	advance(t, d0, dt);
 }
 
 int sim_truth_done(const struct sim_truth *t)

@@ -30,6 +30,11 @@ void sim_truth_init(struct sim_truth *t, const struct sim_vehicle_params *vp,
 void sim_truth_switch(struct sim_truth *t, const struct sim_scenario *sc);
 /* Advance one SIM_TRUTH_DT_US step. */
 void sim_truth_step(struct sim_truth *t);
+/* Advance one step driven open loop: the front wheels at delta_rad (no
+ * actuator), the speed held at v_ref_mps (changing at a_ref_mps2, fed
+ * forward) by the driver's speed control, the road's friction mu under every
+ * wheel (the scenario's path and road unused). */
+void sim_truth_step_open(struct sim_truth *t, double delta_rad, double v_ref_mps, double a_ref_mps2, double mu);
 /* True once the scenario's duration has passed (after its start). */
 int sim_truth_done(const struct sim_truth *t);
 /* Road friction under the CG now. */
