@@ -23,6 +23,9 @@ foreach(src ${GRIPD_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   gripd_unit_test(${name} ${src})
 endforeach()
+# the observer's tests against the simulator's truth car
+target_link_libraries(test_observer PRIVATE gripsim_lib)
+target_link_libraries(test_observer_learn PRIVATE gripsim_lib)
 
 file(GLOB GRIPD_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${GRIPD_TEST_DIRS})

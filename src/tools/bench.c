@@ -1,6 +1,6 @@
 /* gripd-bench: time of one observer step (predict + update) and the filter's
- * memory footprint.  Inputs come from the built-in chicane (mf_truth.h),
- * generated before any timing.
+ * memory footprint.  Inputs come from the built-in chicane, the simulator's
+ * truth car driven open loop (sim_openloop.h), generated before any timing.
  * Usage: gripd-bench [steps]      median and worst of each step's time
  *        gripd-bench --count N    N steps, no timing (for callgrind: run it
  *                                 with N and with 0 and subtract)
@@ -18,7 +18,7 @@
 
 #include "gripd/observer.h"
 
-#include "mf_truth.h"
+#include "sim_openloop.h"
 
 #define DT 0.01
 #define N_INPUTS 1000 /* 10 s: the chicane, then straight */
@@ -32,29 +32,16 @@ static double times_ns[MAX_STEPS];
 
 static void make_inputs(void)
 {
-	struct mft_params tp;
-	struct mft_state ts;
-	int k, w;
+	static struct sim_openloop car;
+	struct sim_vehicle_params vp;
+	struct sim_sensor_params sp;
+	int k;
 
-	mft_params_defaults(&tp);
-	mft_init(&ts, tp.v_set, 20110605u);
+	sim_openloop_default_params(&vp, &sp);
+	sim_openloop_init(&car, &vp, &sp, 60.0 / 3.6, 20110605u);
 	for (k = 0; k < N_INPUTS; k++) {
-		double delta = mft_chicane_delta(&tp, k * DT, 2.0);
-		struct mft_sensors z;
-		struct observer_input *in = &inputs[k];
-
-		mft_step(&tp, &ts, delta, 1.0, DT);
-		mft_sense(&tp, &ts, delta, &z);
-		in->dt_s = (gd_real)DT;
-		in->steer_wheel_rad = (gd_real)z.steer_wheel;
-		for (w = 0; w < 4; w++) {
-			in->wheel_mps[w] = (gd_real)z.wheel[w];
-			in->wheel_valid[w] = 1;
-		}
-		in->yaw_rate_rps = (gd_real)z.yaw_rate;
-		in->ax_mps2 = (gd_real)z.ax;
-		in->ay_mps2 = (gd_real)z.ay;
-		in->steer_valid = in->yaw_rate_valid = in->ax_valid = in->ay_valid = 1;
+		sim_openloop_step(&car, sim_openloop_chicane_delta(&vp, k * DT, 2.0), 1.0, DT);
+		sim_openloop_sense(&car, DT, &inputs[k]);
 	}
 }
 

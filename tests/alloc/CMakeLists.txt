@@ -30,6 +30,8 @@ foreach(src ${GRIPD_ALLOC_TESTS})
   get_filename_component(name ${src} NAME_WE)
   gripd_alloc_test(${name} ${src})
 endforeach()
+# the observer's audit drives the simulator's truth car
+target_link_libraries(test_alloc_observer PRIVATE gripsim_lib)
 
 # The audit's _fail twin: with an allocation injected into the audited loop
 # the UKF audit must report it and fail.

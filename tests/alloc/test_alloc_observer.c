@@ -15,31 +15,17 @@
 #include "alloc_count.h"
 #include "gripd/observer.h"
 
-#include "../../src/tools/mf_truth.h"
+#include "sim_openloop.h"
 
 #define DT 0.01
 
-static void step_truth(struct observer *o, struct mft_params *tp, struct mft_state *ts, double delta,
-                       double mu, int corrupt)
+static void step_truth(struct observer *o, struct sim_openloop *car, double delta, double mu, int corrupt)
 {
-	struct mft_sensors z;
 	struct observer_input in;
 	struct observer_output e;
-	int w;
 
-	mft_step(tp, ts, delta, mu, DT);
-	mft_sense(tp, ts, delta, &z);
-	memset(&in, 0, sizeof(in));
-	in.dt_s = (gd_real)DT;
-	in.steer_wheel_rad = (gd_real)z.steer_wheel;
-	for (w = 0; w < 4; w++) {
-		in.wheel_mps[w] = (gd_real)z.wheel[w];
-		in.wheel_valid[w] = 1;
-	}
-	in.yaw_rate_rps = (gd_real)z.yaw_rate;
-	in.ax_mps2 = (gd_real)z.ax;
-	in.ay_mps2 = (gd_real)z.ay;
-	in.steer_valid = in.yaw_rate_valid = in.ax_valid = in.ay_valid = 1;
+	sim_openloop_step(car, delta, mu, DT);
+	sim_openloop_sense(car, DT, &in);
 	switch (corrupt) {
 	case 1: in.ay_mps2 = (gd_real)NAN; break;
 	case 2: in.steer_wheel_rad = (gd_real)INFINITY; break;
@@ -56,14 +42,15 @@ static void test_observer_allocates_nothing(void **state)
 	static struct observer o;
 	struct vehicle_params vp;
 	struct observer_tuning tun;
-	struct mft_params tp;
-	struct mft_state ts;
+	static struct sim_openloop car;
+	struct sim_vehicle_params tp;
+	struct sim_sensor_params sp;
 	unsigned long calls;
 	int k, i;
 
 	(void)state;
-	mft_params_defaults(&tp);
-	mft_init(&ts, tp.v_set, 7);
+	sim_openloop_default_params(&tp, &sp);
+	sim_openloop_init(&car, &tp, &sp, 60.0 / 3.6, 7);
 	vehicle_params_defaults(&vp);
 	observer_tuning_defaults(&tun);
 
@@ -71,22 +58,22 @@ static void test_observer_allocates_nothing(void **state)
 	assert_int_equal(observer_init(&o, &vp, &tun, NULL), 0);
 	/* chicane, with corrupted inputs now and then */
 	for (k = 0; k < 800; k++)
-		step_truth(&o, &tp, &ts, mft_chicane_delta(&tp, k * DT, 2.0), 1.0, k % 50 == 0 ? 1 + (k / 50) % 4 : 0);
+		step_truth(&o, &car, sim_openloop_chicane_delta(&tp, k * DT, 2.0), 1.0, k % 50 == 0 ? 1 + (k / 50) % 4 : 0);
 	/* recovery ladder */
 	for (i = 0; i < o.nx; i++)
 		o.ukf.p[i * o.nx + i] = GD_R(-1.0);
 	for (k = 0; k < 100; k++)
-		step_truth(&o, &tp, &ts, 0.0, 1.0, 0);
+		step_truth(&o, &car, 0.0, 1.0, 0);
 	/* stop (low-speed hold), start again */
-	tp.v_set = 0.0;
+	car.v_set_mps = 0.0;
 	for (k = 0; k < 1500; k++)
-		step_truth(&o, &tp, &ts, 0.02, 1.0, 0);
-	tp.v_set = 15.0;
+		step_truth(&o, &car, 0.02, 1.0, 0);
+	car.v_set_mps = 15.0;
 	for (k = 0; k < 800; k++)
-		step_truth(&o, &tp, &ts, 0.0, 0.5, 0);
+		step_truth(&o, &car, 0.0, 0.5, 0);
 	observer_reset(&o);
 	for (k = 0; k < 100; k++)
-		step_truth(&o, &tp, &ts, 0.01, 0.5, 0);
+		step_truth(&o, &car, 0.01, 0.5, 0);
 
 	calls = alloc_count_total(); /* before anything prints */
 	print_message("allocator calls: %lu (resets %u, low-speed steps %u, refused %u)\n",

@@ -1,5 +1,5 @@
 /* Tests of what the observer learns of the car and of its honest mu, against
- * the independent Magic Formula truth (src/tools/mf_truth.h): the yaw-rate
+ * the simulator's Magic Formula car driven open loop (sim/sim_openloop.h): the yaw-rate
  * zero at a standstill, observer_learned_get/_set, a steering glitch and
  * mu's gate, hard braking and the friction in use, the cornering stiffness
  * learned in linear transients, and learning switched off. */
@@ -17,10 +17,11 @@
 
 #include "gripd/observer.h"
 
-#include "../../src/tools/mf_truth.h"
+#include "sim_openloop.h"
 
 #define DT 0.01
 #define DEG (M_PI / 180.0)
+#define G_MPS2 9.80665
 
 static uint64_t test_seed(void)
 {
@@ -34,8 +35,8 @@ static uint64_t test_seed(void)
 /* ---- the truth and the observer side by side ---- */
 
 struct sim {
-	struct mft_params tp;
-	struct mft_state ts;
+	struct sim_vehicle_params tp;
+	struct sim_openloop ts;
 	struct observer o; /* not to be copied after observer_init */
 	struct observer_output e;
 	double t;
@@ -44,14 +45,14 @@ struct sim {
 static void sim_init(struct sim *s, const struct vehicle_params *vp, const struct observer_tuning *t,
                      double v0, uint64_t seed)
 {
+	struct sim_sensor_params sp;
 	const char *field = NULL;
 	int rc;
 
 	memset(&s->e, 0, sizeof(s->e));
 	s->t = 0.0;
-	mft_params_defaults(&s->tp);
-	s->tp.v_set = v0;
-	mft_init(&s->ts, v0, seed);
+	sim_openloop_default_params(&s->tp, &sp);
+	sim_openloop_init(&s->ts, &s->tp, &sp, v0, seed);
 	rc = observer_init(&s->o, vp, t, &field);
 	if (rc)
 		print_message("observer_init: %d at %s\n", rc, field ? field : "?");
@@ -72,21 +73,8 @@ static void sim_init_default(struct sim *s, double v0, uint64_t seed)
  * as the observer's input. */
 static void sim_truth(struct sim *s, double delta, double mu, struct observer_input *ret_in)
 {
-	struct mft_sensors z;
-
-	mft_step(&s->tp, &s->ts, delta, mu, DT);
-	mft_sense(&s->tp, &s->ts, delta, &z);
-	memset(ret_in, 0, sizeof(*ret_in));
-	ret_in->dt_s = (gd_real)DT;
-	ret_in->steer_wheel_rad = (gd_real)z.steer_wheel;
-	for (int w = 0; w < 4; w++) {
-		ret_in->wheel_mps[w] = (gd_real)z.wheel[w];
-		ret_in->wheel_valid[w] = 1;
-	}
-	ret_in->yaw_rate_rps = (gd_real)z.yaw_rate;
-	ret_in->ax_mps2 = (gd_real)z.ax;
-	ret_in->ay_mps2 = (gd_real)z.ay;
-	ret_in->steer_valid = ret_in->yaw_rate_valid = ret_in->ax_valid = ret_in->ay_valid = 1;
+	sim_openloop_step(&s->ts, delta, mu, DT);
+	sim_openloop_sense(&s->ts, DT, ret_in);
 	s->t += DT;
 }
 
@@ -305,8 +293,8 @@ static void test_yaw_zero_at_standstill(void **state)
 	int n_out = 0;
 
 	sim_init_default(&s, 0.0, test_seed());
-	s.tp.bias_yaw = bias;
-	s.tp.v_set = 0.0;
+	s.ts.sensors.par.yaw_bias_degps = (1.0 / DEG) * bias;
+	s.ts.v_set_mps = 0.0;
 	observer_learned_get(&s.o, &l0);
 	for (int k = 0; k < 3000; k++) { /* 30 s standing */
 		struct observer_input in;
@@ -361,7 +349,7 @@ static void test_steer_glitch(void **state)
 		/* a wet road (mu 0.5): its saturated tyres inform mu before the
 		 * glitch (on a dry one a chicane leaves mu near its prior,
 		 * unobservable: docs/model.md, "Honest mu") */
-		const double delta = mft_chicane_delta(&a.tp, k * DT, 1.5);
+		const double delta = sim_openloop_chicane_delta(&a.tp, k * DT, 1.5);
 		struct observer_input ia, ib;
 
 		sim_truth(&a, delta, 0.5, &ia);
@@ -434,7 +422,7 @@ static void run_braking(double x0_mu, uint32_t *ret_raised)
 		const int braking = k >= 300;
 
 		if (braking)
-			s.tp.v_set = s.ts.vx - 10.0; /* the driver's 0.8 m/s^2 per m/s: ax -8 m/s^2 */
+			s.ts.a_set_mps2 = -8.0; /* the driver's speed falls at 8 m/s^2 (fed forward) */
 		sim_step(&s, 0.0, 1.0);
 		if (s.e.status & OBS_STATUS_MU_OBSERVABLE) {
 			n_obs++;
@@ -447,21 +435,21 @@ static void run_braking(double x0_mu, uint32_t *ret_raised)
 		worst_margin = fmin(worst_margin, (double)s.e.mu - ((double)s.e.mu_used - (double)t.mu_used_margin));
 		if (k >= 350) {
 			mu_min_seen = fmin(mu_min_seen, (double)s.e.mu);
-			ax_sum += s.ts.ax;
+			ax_sum += s.ts.truth.out.ax_mps2;
 			n_brake++;
 		}
 	}
 	print_message("braking from 30 m/s (prior mu %.2f): truth ax %.2f m/s^2 (%.3f g), mu >= %.4f, "
 	              "mu - (mu_used - margin) >= %.4f, end v %.1f m/s, mu_raised %u, "
 	              "observable %d steps (%d with mu off by > 0.15)\n",
-	              x0_mu, ax_sum / n_brake, -ax_sum / n_brake / MFT_G, mu_min_seen, worst_margin,
-	              s.ts.vx, observer_counters(&s.o)->mu_raised, n_obs, n_obs_off);
+	              x0_mu, ax_sum / n_brake, -ax_sum / n_brake / G_MPS2, mu_min_seen, worst_margin,
+	              s.ts.truth.x[SIM_VX_MPS], observer_counters(&s.o)->mu_raised, n_obs, n_obs_off);
 	assert_true(ax_sum / n_brake < -7.5);
 	/* never below the friction in use (as the observer measures it) less the margin */
 	assert_true(worst_margin >= -1e-6);
 	/* and so, once braking is established, not below the truth's friction in
 	 * use less the margin (0.05) and the accelerometers' noise (0.02) */
-	assert_true(mu_min_seen >= -ax_sum / n_brake / MFT_G - (double)t.mu_used_margin - 0.02);
+	assert_true(mu_min_seen >= -ax_sum / n_brake / G_MPS2 - (double)t.mu_used_margin - 0.02);
 	assert_int_equal(n_obs_off, 0);
 	*ret_raised = observer_counters(&s.o)->mu_raised;
 }
@@ -482,11 +470,12 @@ static void test_braking_mu_floor(void **state)
 /* The truth's cornering stiffness per tyre at its static load, N/rad: the
  * slope at zero slip of its Magic Formula (B C D = c_front or c_rear by
  * construction), taken here by a central difference. */
-static double truth_stiffness(const struct mft_params *p, int axle)
+static double truth_stiffness(const struct sim_vehicle_params *p, int axle)
 {
-	const double fz0 = mft_static_load(p, axle), h = 1e-5;
+	const struct sim_tyre_params *t = axle == 0 ? &p->tyre_front : &p->tyre_rear;
+	const double fz0 = sim_vehicle_static_load(p, axle == 0 ? SIM_FL : SIM_RL), h = 1e-5;
 
-	return (mft_tyre(p, axle, h, fz0, 1.0) - mft_tyre(p, axle, -h, fz0, 1.0)) / (2.0 * h);
+	return (sim_tyre_fy_pure(t, 1.0, fz0, h) - sim_tyre_fy_pure(t, 1.0, fz0, -h)) / (2.0 * h);
 }
 
 /* 60 s of a gentle slalom (0.5 Hz, 0.45 rad at the steering wheel: 25 % of
@@ -505,14 +494,15 @@ static void run_stiffness(double off, uint64_t seed, double *ret_err_f, double *
 	vehicle_params_defaults(&vp);
 	observer_tuning_defaults(&t);
 	{
-		struct mft_params tp;
+		struct sim_vehicle_params tp;
+		struct sim_sensor_params sp;
 
-		mft_params_defaults(&tp);
+		sim_openloop_default_params(&tp, &sp);
 		cf_truth = truth_stiffness(&tp, 0);
 		cr_truth = truth_stiffness(&tp, 1);
 		/* the slope at the static load is the truth's c_front, c_rear */
-		assert_true(fabs(cf_truth / tp.c_front - 1.0) < 1e-6);
-		assert_true(fabs(cr_truth / tp.c_rear - 1.0) < 1e-6);
+		assert_true(fabs(cf_truth / tp.tyre_front.c_alpha0_n_per_rad - 1.0) < 1e-6);
+		assert_true(fabs(cr_truth / tp.tyre_rear.c_alpha0_n_per_rad - 1.0) < 1e-6);
 	}
 	vp.c_front_npr = (gd_real)(off * cf_truth);
 	vp.c_rear_npr = (gd_real)(off * cr_truth);
@@ -526,9 +516,9 @@ static void run_stiffness(double off, uint64_t seed, double *ret_err_f, double *
 		const double tt = k * DT;
 		const double sw = tt > 50.0 ? sw_amp * sin(M_PI * (tt - 50.0)) : 0.0;
 
-		s.tp.v_set = tt < 10.0 ? 0.0 : 60.0 / 3.6;
-		sim_step(&s, sw / s.tp.ratio, 1.0);
-		ay_peak = fmax(ay_peak, fabs(s.ts.ay));
+		s.ts.v_set_mps = tt < 10.0 ? 0.0 : 60.0 / 3.6;
+		sim_step(&s, sw / s.tp.steer_ratio, 1.0);
+		ay_peak = fmax(ay_peak, fabs(s.ts.truth.out.ay_mps2));
 		if (s.e.status & OBS_STATUS_LEARNING)
 			learn_steps++;
 		if (k % 1000 == 999)
@@ -541,7 +531,7 @@ static void run_stiffness(double off, uint64_t seed, double *ret_err_f, double *
 	              (double)l.value[OBS_LEARN_YAW_ZERO], (double)l.sd[OBS_LEARN_YAW_ZERO],
 	              (double)l.evidence_s[OBS_LEARN_YAW_ZERO], (double)l.value[OBS_LEARN_STEER_ZERO],
 	              (double)l.sd[OBS_LEARN_STEER_ZERO], (double)l.evidence_s[OBS_LEARN_STEER_ZERO]);
-	print_message("truth stiffness at static load %.1f / %.1f N/rad (mf_truth c_front, c_rear), "
+	print_message("truth stiffness at static load %.1f / %.1f N/rad (the truth tyres' c_alpha0), "
 	              "configured %.1f / %.1f: scale wanted %.4f / %.4f, learned %.4f (sd %.4f) / "
 	              "%.4f (sd %.4f), error %+.2f %% / %+.2f %%; learned on %d steps; ay peak %.2f m/s^2 "
 	              "(%.0f %% of grip)\n",
@@ -550,9 +540,9 @@ static void run_stiffness(double off, uint64_t seed, double *ret_err_f, double *
 	              (double)l.value[OBS_LEARN_C_REAR], (double)l.sd[OBS_LEARN_C_REAR],
 	              100.0 * ((double)l.value[OBS_LEARN_C_FRONT] / kf_want - 1.0),
 	              100.0 * ((double)l.value[OBS_LEARN_C_REAR] / kr_want - 1.0), learn_steps, ay_peak,
-	              100.0 * ay_peak / MFT_G);
+	              100.0 * ay_peak / G_MPS2);
 	/* the manoeuvre is what it claims: gentle, and learned on */
-	assert_true(ay_peak <= 0.3 * MFT_G);
+	assert_true(ay_peak <= 0.3 * G_MPS2);
 	assert_true(learn_steps > 1000);
 	*ret_err_f = (double)l.value[OBS_LEARN_C_FRONT] / kf_want - 1.0;
 	*ret_err_r = (double)l.value[OBS_LEARN_C_REAR] / kr_want - 1.0;
@@ -560,8 +550,8 @@ static void run_stiffness(double off, uint64_t seed, double *ret_err_f, double *
 
 /* The truth's stiffness at its static load is its c_front, c_rear (60000,
  * 55000 N/rad per tyre: the Magic Formula's slope B C D at zero slip is
- * c0 sin(2 atan(Fz0/a4)) / sin(2 atan(Fz0/a4)) = c0 there), checked above
- * by a central difference of mft_tyre.  Configured 15 % stiffer (69000,
+ * C(Fz) = c0 r (1 - q_cz (r - 1)), r = Fz / Fz0, = c0 there), checked above
+ * by a central difference of sim_tyre_fy_pure.  Configured 15 % stiffer (69000,
  * 63250), the scale wanted is 1 / 1.15 = 0.8696 on both axles. */
 static void test_stiffness_learned(void **state)
 {
@@ -600,7 +590,7 @@ static void test_stiffness_learned(void **state)
 /* ---- the sensor zeros in ordinary driving ---- */
 
 /* 240 s at 60 km/h, 20 s straight and 20 s of a gentle steady turn (1.2
- * m/s^2) in turn, left and right, the truth's sensors as mf_truth makes them
+ * m/s^2) in turn, left and right, the truth's sensors as sim_openloop makes them
  * (wheel speeds with 0.05 m/s of noise, yaw-rate zero 0.001 rad/s), the
  * steering-wheel angle read 0.02 rad high and ay 0.3 m/s^2 high: each learned
  * zero's error in units of its reported sd. */
@@ -611,9 +601,9 @@ static void run_zeros(uint64_t seed, double sd_wheel, double bias_yaw, double *r
 	const double steer_bias = 0.02, ay_bias = 0.3;
 
 	sim_init_default(&s, 0.0, seed);
-	s.tp.bias_ay = ay_bias;
-	s.tp.sd_wheel = sd_wheel;
-	s.tp.bias_yaw = bias_yaw;
+	s.ts.sensors.par.ay_bias_mps2 = ay_bias;
+	s.ts.sensors.par.ws_noise_kmh = 3.6 * sd_wheel;
+	s.ts.sensors.par.yaw_bias_degps = (1.0 / DEG) * bias_yaw;
 	/* 10 s standing (where the yaw-rate zero is learned: at one steady
 	 * speed the rear wheels give only zero + scale vx), then 240 s of
 	 * 20 s straight and 20 s steady turns */
@@ -622,8 +612,8 @@ static void run_zeros(uint64_t seed, double sd_wheel, double bias_yaw, double *r
 		const double sw = seg == 1 ? 0.2 : seg == 3 ? -0.2 : 0.0;
 		struct observer_input in;
 
-		s.tp.v_set = k < 1000 ? 0.0 : 60.0 / 3.6;
-		sim_truth(&s, sw / s.tp.ratio, 1.0, &in);
+		s.ts.v_set_mps = k < 1000 ? 0.0 : 60.0 / 3.6;
+		sim_truth(&s, sw / s.tp.steer_ratio, 1.0, &in);
 		if (k < 1000)
 			for (int w = 0; w < 4; w++)
 				in.wheel_mps[w] = GD_R(0.0);
@@ -631,7 +621,7 @@ static void run_zeros(uint64_t seed, double sd_wheel, double bias_yaw, double *r
 		sim_observe(&s, &in);
 	}
 	observer_learned_get(&s.o, &l);
-	ret_dev[0] = ((double)l.value[OBS_LEARN_YAW_ZERO] - s.tp.bias_yaw) / (double)l.sd[OBS_LEARN_YAW_ZERO];
+	ret_dev[0] = ((double)l.value[OBS_LEARN_YAW_ZERO] - s.ts.sensors.par.yaw_bias_degps * DEG) / (double)l.sd[OBS_LEARN_YAW_ZERO];
 	ret_dev[1] = ((double)l.value[OBS_LEARN_STEER_ZERO] - steer_bias) / (double)l.sd[OBS_LEARN_STEER_ZERO];
 	ret_dev[2] = ((double)l.value[OBS_LEARN_AY_ZERO] - ay_bias) / (double)l.sd[OBS_LEARN_AY_ZERO];
 	print_message("  seed %llu, wheel noise %.2f m/s, yaw zero %.4f: learned %.5f rad/s (sd %.5f, %+.1f sd), "
@@ -672,7 +662,7 @@ static void test_zeros_in_ordinary_driving(void **state)
 		for (int j = 0; j < 3; j++)
 			rms[real][j] = sqrt(rms[real][j]);
 		print_message("%s: RMS error in sds: yaw zero %.2f, steering zero %.2f, ay zero %.2f\n",
-		              real ? "mf_truth's sensors" : "control (no wheel noise, yaw zero 0)", rms[real][0],
+		              real ? "the truth's sensors" : "control (no wheel noise, yaw zero 0)", rms[real][0],
 		              rms[real][1], rms[real][2]);
 	}
 	for (int j = 0; j < 3; j++)
@@ -696,8 +686,8 @@ static void test_learning_off(void **state)
 	observer_tuning_defaults(&t);
 	t.learn = 0;
 	sim_init(&s, &vp, &t, 0.0, test_seed());
-	s.tp.bias_yaw = 0.5 * DEG;
-	s.tp.bias_ay = 0.3;
+	s.ts.sensors.par.yaw_bias_degps = (1.0 / DEG) * 0.5 * DEG;
+	s.ts.sensors.par.ay_bias_mps2 = 0.3;
 	observer_learned_get(&s.o, &l0);
 	for (int k = 0; k < 9000; k++) {
 		const double tt = k * DT;
@@ -706,13 +696,13 @@ static void test_learning_off(void **state)
 
 		/* 10 s standing, 10 s driving off, 30 s of gentle slalom, 20 s of a
 		 * steady turn, 20 s of a hard weave */
-		s.tp.v_set = tt < 10.0 ? 0.0 : 60.0 / 3.6;
+		s.ts.v_set_mps = tt < 10.0 ? 0.0 : 60.0 / 3.6;
 		if (tt >= 20.0 && tt < 50.0)
-			delta = 0.45 * sin(M_PI * (tt - 20.0)) / s.tp.ratio;
+			delta = 0.45 * sin(M_PI * (tt - 20.0)) / s.tp.steer_ratio;
 		else if (tt >= 50.0 && tt < 70.0)
-			delta = 0.6 / s.tp.ratio;
+			delta = 0.6 / s.tp.steer_ratio;
 		else if (tt >= 70.0)
-			delta = 2.0 * sin(M_PI * (tt - 70.0)) / s.tp.ratio;
+			delta = 2.0 * sin(M_PI * (tt - 70.0)) / s.tp.steer_ratio;
 		sim_truth(&s, delta, 1.0, &in);
 		if (tt < 10.0)
 			for (int w = 0; w < 4; w++)
