@@ -93,7 +93,17 @@ static struct sim_run run;
 static struct dbc db;
 static struct sim_esp esp;
 
-int main(int argc, char **argv)
+struct options {
+	const char *scenario, *log_path, *truth_path, *sensors_path;
+	const char *iface, *replay, *params, *dbc_path;
+	double speed, mu;
+	int print_params;
+	struct sim_run_config cfg;
+};
+
+/* The command line into *o: -1 to go on, else the exit status (0 after
+ * --help, --version or --list; 2 for a usage error, said on stderr). */
+static int parse_options(int argc, char **argv, struct options *o)
 {
 	static const struct option opts[] = {
 		{"scenario", required_argument, NULL, 's'},
@@ -115,29 +125,25 @@ int main(int argc, char **argv)
 		{"version", no_argument, NULL, 'V'},
 		{NULL, 0, NULL, 0},
 	};
-	const char *scenario = NULL, *log_path = NULL, *truth_path = NULL, *sensors_path = NULL;
-	const char *iface = NULL, *replay = NULL, *params = NULL, *dbc_path = NULL;
-	double speed = 1.0, mu = 0.0;
-	int print_params = 0;
-	struct sim_run_config cfg;
-	sim_run_default_config(&cfg);
+	*o = (struct options){.speed = 1.0};
+	sim_run_default_config(&o->cfg);
 
 	int c;
 	while ((c = getopt_long(argc, argv, "s:l:t:r:f:hV", opts, NULL)) != -1) {
 		char *end;
 		switch (c) {
-		case 's': scenario = optarg; break;
-		case 'l': log_path = optarg; break;
-		case 't': truth_path = optarg; break;
-		case 'r': replay = optarg; break;
-		case OPT_SENSORS: sensors_path = optarg; break;
-		case OPT_IFACE: iface = optarg; break;
-		case OPT_PARAMS: params = optarg; break;
-		case OPT_DBC: dbc_path = optarg; break;
-		case OPT_PRINT_PARAMS: print_params = 1; break;
+		case 's': o->scenario = optarg; break;
+		case 'l': o->log_path = optarg; break;
+		case 't': o->truth_path = optarg; break;
+		case 'r': o->replay = optarg; break;
+		case OPT_SENSORS: o->sensors_path = optarg; break;
+		case OPT_IFACE: o->iface = optarg; break;
+		case OPT_PARAMS: o->params = optarg; break;
+		case OPT_DBC: o->dbc_path = optarg; break;
+		case OPT_PRINT_PARAMS: o->print_params = 1; break;
 		case OPT_SEED:
 			errno = 0;
-			cfg.seed = strtoull(optarg, &end, 0);
+			o->cfg.seed = strtoull(optarg, &end, 0);
 			if (errno || end == optarg || *end || optarg[0] == '-') {
 				fprintf(stderr, "gripsim: --seed '%s': expected an unsigned integer\n", optarg);
 				return 2;
@@ -145,24 +151,24 @@ int main(int argc, char **argv)
 			break;
 		case OPT_SPEED:
 			errno = 0;
-			speed = strtod(optarg, &end);
-			if (errno || end == optarg || *end || !(speed > 0.0 && speed <= 1e6)) {
+			o->speed = strtod(optarg, &end);
+			if (errno || end == optarg || *end || !(o->speed > 0.0 && o->speed <= 1e6)) {
 				fprintf(stderr, "gripsim: --speed '%s': expected a factor > 0 (2 = twice real time)\n", optarg);
 				return 2;
 			}
 			break;
 		case OPT_MU:
 			errno = 0;
-			mu = strtod(optarg, &end);
-			if (errno || end == optarg || *end || !(mu >= 0.05 && mu <= 2.0)) {
+			o->mu = strtod(optarg, &end);
+			if (errno || end == optarg || *end || !(o->mu >= 0.05 && o->mu <= 2.0)) {
 				fprintf(stderr, "gripsim: --mu '%s': expected a friction coefficient 0.05 to 2\n", optarg);
 				return 2;
 			}
 			break;
 		case OPT_WARMUP:
 			errno = 0;
-			cfg.warmup_s = strtod(optarg, &end);
-			if (errno || end == optarg || *end || !(cfg.warmup_s >= 20.0 && cfg.warmup_s <= 600.0)) {
+			o->cfg.warmup_s = strtod(optarg, &end);
+			if (errno || end == optarg || *end || !(o->cfg.warmup_s >= 20.0 && o->cfg.warmup_s <= 600.0)) {
 				fprintf(stderr, "gripsim: --warmup '%s': expected 20 to 600 seconds\n", optarg);
 				return 2;
 			}
@@ -174,7 +180,7 @@ int main(int argc, char **argv)
 				fprintf(stderr, "gripsim: --fault: %s\n", err);
 				return 2;
 			}
-			if (sim_faults_add(&cfg.faults, &f) < 0) {
+			if (sim_faults_add(&o->cfg.faults, &f) < 0) {
 				fprintf(stderr, "gripsim: --fault '%s': at most %d faults\n", optarg, SIM_FAULTS_MAX);
 				return 2;
 			}
@@ -202,22 +208,28 @@ int main(int argc, char **argv)
 		fprintf(stderr, "gripsim: unexpected argument '%s' (see --help)\n", argv[optind]);
 		return 2;
 	}
-	if (params) {
+	return -1;
+}
+
+/* The scenario, the DBC and the run: -1 to go on, else the exit status. */
+static int set_up(struct options *o)
+{
+	if (o->params) {
 		struct ini_error ierr;
-		if (sim_truthfile_load_all(params, &cfg.vehicle, &cfg.sensors, &ierr) < 0) {
+		if (sim_truthfile_load_all(o->params, &o->cfg.vehicle, &o->cfg.sensors, &ierr) < 0) {
 			fprintf(stderr, "gripsim: %s\n", ierr.msg);
 			return 2;
 		}
 	}
-	if (print_params)
-		return sim_truthfile_write_all(stdout, &cfg.vehicle, &cfg.sensors) < 0 ? 1 : 0;
-	if (!scenario) {
+	if (o->print_params)
+		return sim_truthfile_write_all(stdout, &o->cfg.vehicle, &o->cfg.sensors) < 0 ? 1 : 0;
+	if (!o->scenario) {
 		fprintf(stderr, "gripsim: no --scenario given (see --list)\n");
 		return 2;
 	}
 	struct sim_scenario sc;
-	if (sim_scenario_find(scenario, &sc) < 0) {
-		fprintf(stderr, "gripsim: unknown scenario '%s'; known:", scenario);
+	if (sim_scenario_find(o->scenario, &sc) < 0) {
+		fprintf(stderr, "gripsim: unknown scenario '%s'; known:", o->scenario);
 		for (int i = 0; i < sim_scenario_count(); i++) {
 			struct sim_scenario s;
 			sim_scenario_get(i, &s);
@@ -226,19 +238,19 @@ int main(int argc, char **argv)
 		fprintf(stderr, "\n");
 		return 2;
 	}
-	if (mu > 0.0)
-		sim_scenario_set_mu(&sc, mu);
-	if (!log_path && !truth_path && !sensors_path && !replay)
-		log_path = "-";
-	if (!iface)
-		iface = replay ? replay : "vcan0";
-	if (strlen(iface) >= 16 || strpbrk(iface, " #()")) {
-		fprintf(stderr, "gripsim: interface name '%s': at most 15 characters, no blanks\n", iface);
+	if (o->mu > 0.0)
+		sim_scenario_set_mu(&sc, o->mu);
+	if (!o->log_path && !o->truth_path && !o->sensors_path && !o->replay)
+		o->log_path = "-";
+	if (!o->iface)
+		o->iface = o->replay ? o->replay : "vcan0";
+	if (strlen(o->iface) >= 16 || strpbrk(o->iface, " #()")) {
+		fprintf(stderr, "gripsim: interface name '%s': at most 15 characters, no blanks\n", o->iface);
 		return 2;
 	}
 
 	struct dbc_error derr;
-	if (sim_esp_load_dbc(&db, dbc_path, &derr) < 0) {
+	if (sim_esp_load_dbc(&db, o->dbc_path, &derr) < 0) {
 		char msg[512];
 		dbc_error_format(&derr, msg, sizeof(msg));
 		fprintf(stderr, "gripsim: %s\n", msg);
@@ -246,42 +258,62 @@ int main(int argc, char **argv)
 	}
 	char err[256];
 	if (sim_esp_init(&esp, &db, err, sizeof(err)) < 0) {
-		fprintf(stderr, "gripsim: %s: %s\n", dbc_path ? dbc_path : "built-in DBC", err);
+		fprintf(stderr, "gripsim: %s: %s\n", o->dbc_path ? o->dbc_path : "built-in DBC", err);
 		return 2;
 	}
-	if (sim_run_init(&run, &cfg, &sc, &esp, err, sizeof(err)) < 0) {
+	if (sim_run_init(&run, &o->cfg, &sc, &esp, err, sizeof(err)) < 0) {
 		fprintf(stderr, "gripsim: %s\n", err);
 		return 2;
 	}
 
+	return -1;
+}
+
+struct outputs {
+	FILE *log, *truth, *sens;
 	struct sim_replay rp;
-	if (replay) {
-		int rc = sim_replay_open(&rp, replay, speed);
+};
+
+/* The replay socket and the output files, with their headers: -1 to go on,
+ * else the exit status. */
+static int open_outputs(const struct options *o, struct outputs *out)
+{
+	if (o->replay) {
+		int rc = sim_replay_open(&out->rp, o->replay, o->speed);
 		if (rc < 0) {
-			fprintf(stderr, "gripsim: --replay %s: %s: %s\n", replay, rp.stage, strerror(-rc));
+			fprintf(stderr, "gripsim: --replay %s: %s: %s\n", o->replay, out->rp.stage, strerror(-rc));
 			if (rc == -EAFNOSUPPORT)
 				fprintf(stderr, "gripsim: this kernel has no CAN support (modprobe can-raw vcan; see README.md)\n");
 			return 1;
 		}
 	}
-	FILE *log = NULL, *truth = NULL, *sens = NULL;
-	if (log_path && !(log = open_out(log_path))) {
-		fprintf(stderr, "gripsim: --log %s: %s\n", log_path, strerror(errno));
+	out->log = out->truth = out->sens = NULL;
+	if (o->log_path && !(out->log = open_out(o->log_path))) {
+		fprintf(stderr, "gripsim: --log %s: %s\n", o->log_path, strerror(errno));
 		return 1;
 	}
-	if (truth_path && !(truth = open_out(truth_path))) {
-		fprintf(stderr, "gripsim: --truth %s: %s\n", truth_path, strerror(errno));
+	if (o->truth_path && !(out->truth = open_out(o->truth_path))) {
+		fprintf(stderr, "gripsim: --truth %s: %s\n", o->truth_path, strerror(errno));
 		return 1;
 	}
-	if (sensors_path && !(sens = open_out(sensors_path))) {
-		fprintf(stderr, "gripsim: --sensors %s: %s\n", sensors_path, strerror(errno));
+	if (o->sensors_path && !(out->sens = open_out(o->sensors_path))) {
+		fprintf(stderr, "gripsim: --sensors %s: %s\n", o->sensors_path, strerror(errno));
 		return 1;
 	}
-	if (truth)
-		sim_output_truth_header(truth);
-	if (sens)
-		sim_output_sensor_header(sens);
+	if (out->truth)
+		sim_output_truth_header(out->truth);
+	if (out->sens)
+		sim_output_sensor_header(out->sens);
 
+	return -1;
+}
+
+/* The run's events to the outputs: 0, or 1 after a failed send. */
+static int run_events(const struct options *o, struct outputs *out)
+{
+	FILE *log = out->log, *truth = out->truth, *sens = out->sens;
+	const char *iface = o->iface, *replay = o->replay;
+	struct sim_replay *rpp = &out->rp;
 	struct sim_event ev;
 	int status = 0;
 	while (sim_run_next(&run, &ev)) {
@@ -298,25 +330,47 @@ int main(int argc, char **argv)
 		if (sens)
 			sim_output_sensor_rows(sens, SIM_EPOCH_US, &ev);
 		if (replay) {
-			int rc = sim_replay_send(&rp, &ev.frame);
+			int rc = sim_replay_send(rpp, &ev.frame);
 			if (rc < 0) {
-				fprintf(stderr, "gripsim: --replay %s: %s at t=%.3f s: %s\n", replay, rp.stage,
+				fprintf(stderr, "gripsim: --replay %s: %s at t=%.3f s: %s\n", replay, rpp->stage,
 					(double)ev.frame.t_us * 1e-6, strerror(-rc));
 				status = 1;
 				break;
 			}
 		}
 	}
-	if (replay) {
+	return status;
+}
+
+/* Close the replay and the outputs, and say what the run lost: status, or
+ * 1 if a write failed. */
+static int finish(const struct options *o, struct outputs *out, int status)
+{
+	if (o->replay) {
 		fprintf(stderr, "gripsim: replayed %" PRIu64 " frames on %s (%" PRIu64 " error frames refused by the interface)\n",
-			rp.sent, replay, rp.skipped_error_frames);
-		sim_replay_close(&rp);
+			out->rp.sent, o->replay, out->rp.skipped_error_frames);
+		sim_replay_close(&out->rp);
 	}
-	if (close_out(log, log_path) < 0 || close_out(truth, truth_path) < 0 || close_out(sens, sensors_path) < 0)
+	if (close_out(out->log, o->log_path) < 0 || close_out(out->truth, o->truth_path) < 0 || close_out(out->sens, o->sensors_path) < 0)
 		status = 1;
 	if (run.stats.saturated)
 		fprintf(stderr, "gripsim: %" PRIu64 " signal values saturated to their DBC field\n", run.stats.saturated);
 	if (run.stats.lost_queue_full)
 		fprintf(stderr, "gripsim: %" PRIu64 " events lost (queue full)\n", run.stats.lost_queue_full);
 	return status;
+}
+
+int main(int argc, char **argv)
+{
+	struct options o;
+	struct outputs out;
+	int rc = parse_options(argc, argv, &o);
+
+	if (rc < 0)
+		rc = set_up(&o);
+	if (rc < 0)
+		rc = open_outputs(&o, &out);
+	if (rc < 0)
+		rc = finish(&o, &out, run_events(&o, &out));
+	return rc;
 }
