@@ -232,7 +232,7 @@ static void test_mu_unobservable_straight(void **state)
 	drive_straight(&o, 20.0, 5.0, test_seed(), &sd0, &sd1, &n_obs, &mu0, &mu1);
 	print_message("straight 5 s: observable %d of 500 steps, mu %.4f -> %.4f, sd %.4f -> %.4f\n",
 	              n_obs, (double)mu0, (double)mu1, (double)sd0, (double)sd1);
-	/* issue 5 asks for >= 90 % unobservable: none here */
+	/* straight driving shows nothing of mu: never observable */
 	assert_true(n_obs == 0);
 	assert_true(fabs((double)mu1 - (double)mu0) < 0.02); /* at its prior */
 	/* and after a minute it is its prior, mean and sd */
