@@ -3,11 +3,12 @@
 #            built in GRIPD_REAL (double or float)
 #   can/     CAN side (dbc_, codec_, e2e_, candump_, canio_): knows nothing of vehicles
 #   service/ what the daemon wires together (config_, supervision, ...)
+file(GLOB GRIPD_BASE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/base/*.c)
 file(GLOB GRIPD_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.c)
 file(GLOB GRIPD_CAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/can/*.c)
 file(GLOB GRIPD_SERVICE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.c)
 
-add_library(gripd_lib STATIC ${GRIPD_CORE_SOURCES} ${GRIPD_CAN_SOURCES} ${GRIPD_SERVICE_SOURCES})
+add_library(gripd_lib STATIC ${GRIPD_BASE_SOURCES} ${GRIPD_CORE_SOURCES} ${GRIPD_CAN_SOURCES} ${GRIPD_SERVICE_SOURCES})
 set_target_properties(gripd_lib PROPERTIES OUTPUT_NAME gripd)
 target_include_directories(gripd_lib PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(gripd_lib PUBLIC gripd_build m)
