@@ -16,18 +16,17 @@ static void time_text(char *buf, size_t size, int64_t us)
 int sim_output_candump_line(char *buf, size_t size, int64_t epoch_us, const char *ifname,
 			    const struct sim_frame *f)
 {
-	struct candump_frame c;
+	struct canframe c;
+	struct candump_line l;
 	memset(&c, 0, sizeof(c));
-	c.ts_us = (uint64_t)(epoch_us + f->t_us);
-	c.error = f->error;
+	c.time_us = (uint64_t)(epoch_us + f->t_us);
+	c.flags = (uint8_t)(f->error ? CANFRAME_ERROR | CANFRAME_EXTENDED : 0u);
 	c.id = f->error ? f->can_id & ~SIM_CAN_ERR_FLAG : f->can_id;
-	c.extended = f->error;
 	c.len = f->len;
-	if (strlen(ifname) >= sizeof(c.ifname))
-		return -EINVAL;
-	strcpy(c.ifname, ifname);
 	memcpy(c.data, f->data, f->len);
-	return candump_format(&c, buf, size);
+	if (candump_line_set(&l, &c, ifname) < 0)
+		return -EINVAL;
+	return candump_format(&l, buf, size);
 }
 
 int sim_output_truth_header(FILE *out)

@@ -11,7 +11,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "gripd/candump.h"
+#include "gripd/canframe.h"
 
 /* Ids one socket can filter for (gripd maps a handful of messages). */
 #define CANIO_MAX_IDS 64
@@ -63,10 +63,10 @@ struct canio_bus_error {
 
 /* One received frame. */
 struct canio_rx {
-	struct candump_frame frame; /* ts_us = t_real_us, ifname = the socket's interface;
-				     * an error frame has frame.error and its class bits
-				     * (CAN_ERR_*, without CAN_ERR_FLAG) in frame.id */
-	struct canio_bus_error bus_error; /* decoded when frame.error */
+	struct canframe frame;     /* time_us = t_real_us; an error frame has CANFRAME_ERROR
+				    * and its class bits (CAN_ERR_*, without CAN_ERR_FLAG)
+				    * in frame.id */
+	struct canio_bus_error bus_error; /* decoded when CANFRAME_ERROR */
 	bool kernel_time;          /* t_* come from the kernel's receive timestamp */
 	int64_t t_real_us;         /* receive time, CLOCK_REALTIME, us since the epoch */
 	int64_t t_mono_us;         /* the same instant on CLOCK_MONOTONIC, us */
@@ -87,12 +87,12 @@ int canio_open(struct canio *c, const char *ifname, const struct canio_id *ids, 
  * clock read instead (counted in rx_no_timestamp). */
 int canio_recv(struct canio *c, struct canio_rx *ret);
 
-/* Sends one data frame (f->fd: CAN FD, else classic with len <= 8; ts_us,
- * ifname and dir are ignored). -EAGAIN or -ENOBUFS when the queue is full
+/* Sends one data frame (CANFRAME_FD: CAN FD, BRS and ESI as flagged; else
+ * classic with len <= 8; time_us is ignored). -EAGAIN or -ENOBUFS when the queue is full
  * (counted in tx_dropped; the frame is lost, the caller does not retry: the
  * next cycle carries newer values); -EINVAL for a frame that cannot be sent
  * (remote, error, length), -EPROTONOSUPPORT for FD on a classic socket. */
-int canio_send(struct canio *c, const struct candump_frame *f);
+int canio_send(struct canio *c, const struct canframe *f);
 
 void canio_close(struct canio *c);
 
@@ -101,6 +101,6 @@ void canio_close(struct canio *c);
 const char *canio_strerror(int err);
 
 /* Decodes an error frame's class (f->id) and controller bits (f->data[1]). */
-void canio_decode_error(const struct candump_frame *f, struct canio_bus_error *ret);
+void canio_decode_error(const struct canframe *f, struct canio_bus_error *ret);
 
 #endif

@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "gripd/consist.h"
+#include "gripd/e2e.h"
 #include "gripd/ini.h"
 #include "gripd/observer.h"
 #include "gripd/plaus.h"
@@ -62,17 +63,6 @@ enum config_quantity {
 	CONFIG_Q_INVALID = -1
 };
 
-/* End-to-end protection of a message. */
-enum config_e2e {
-	CONFIG_E2E_NONE,
-	CONFIG_E2E_PROFILE1, /* CRC-8 SAE J1850 in byte 0, 4-bit counter low nibble of byte 1 */
-	CONFIG_E2E_PROFILE2, /* CRC8H2F in byte 0, counter low nibble of byte 1, data-ID byte */
-	CONFIG_E2E_PROFILE5, /* CRC-16 in bytes 0-1, 8-bit counter in byte 2 */
-	CONFIG_E2E_TOYOTA,   /* byte-sum checksum in the last byte, no counter */
-	CONFIG_E2E_X_MAX,
-	CONFIG_E2E_INVALID = -1
-};
-
 /* Where a setting came from, for errors found after loading (a signal the
  * DBC does not have): the line of the key, or of the section header. */
 struct config_where {
@@ -85,7 +75,7 @@ struct config_where {
 struct config_message {
 	char name[CONFIG_NAME_MAX];   /* as in the input DBC */
 	struct config_where where;    /* its section header */
-	enum config_e2e e2e;          /* E2E=, default none */
+	enum e2e_profile e2e;         /* E2E= (e2e.h), default none */
 	uint16_t data_id;             /* DataID=: profile 1 and 5 (16 bit), profile 2 (8 bit) */
 	uint8_t data_ids[CONFIG_DATA_ID_MAX]; /* profile 2: per counter value */
 	uint8_t p1_id_mode;           /* DataIDMode=: profile 1, enum e2e_p1_id_mode, default both */
@@ -174,7 +164,7 @@ enum config_estimate {
 struct config_output {
 	char name[CONFIG_NAME_MAX];        /* as in the output DBC */
 	struct config_where where;
-	enum config_e2e e2e;               /* E2E=: none or profile2 (default) */
+	enum e2e_profile e2e;              /* E2E=: none or profile2 (default) */
 	uint8_t data_id;                   /* DataID=, default the low byte of the CAN id */
 	bool data_id_set;
 	char signal[CONFIG_EST_X_MAX][CONFIG_NAME_MAX]; /* "" = not carried */
@@ -274,7 +264,6 @@ enum config_quantity config_estimate_quantity(enum config_estimate e);
 /* Section name of an input ("YawRate"), key name of an estimate ("Beta"). */
 const char *config_input_name(enum config_input in);
 const char *config_estimate_name(enum config_estimate e);
-const char *config_e2e_name(enum config_e2e e);
 
 /* systemd time span: "100ms", "0.5s", "2 min", "250us"; a bare number is
  * seconds. Returns 0 or -EINVAL / -ERANGE (negative, or over an hour). */

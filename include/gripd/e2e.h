@@ -111,13 +111,13 @@ uint8_t e2e_toyota_checksum(uint16_t id, const uint8_t *data, size_t len);
 int e2e_toyota_protect(uint16_t id, uint8_t *data, size_t len);
 enum e2e_status e2e_toyota_check(uint16_t id, const uint8_t *data, size_t len);
 
-/* ---- One message's protection, as a configuration names it. */
+/* ---- One message's protection, as a configuration names it (E2E=). */
 enum e2e_profile {
 	E2E_PROFILE_NONE,
-	E2E_PROFILE_1,
-	E2E_PROFILE_2,
-	E2E_PROFILE_5,
-	E2E_PROFILE_TOYOTA, /* checksum only, no counter */
+	E2E_PROFILE_1,      /* CRC-8 SAE J1850 in byte 0, 4-bit counter low nibble of byte 1 */
+	E2E_PROFILE_2,      /* CRC8H2F in byte 0, counter low nibble of byte 1, data-ID byte */
+	E2E_PROFILE_5,      /* CRC-16 in bytes 0-1, 8-bit counter in byte 2 */
+	E2E_PROFILE_TOYOTA, /* byte-sum checksum in the last byte, no counter */
 	E2E_PROFILE_X_MAX,
 	E2E_PROFILE_INVALID = -1
 };
@@ -131,8 +131,10 @@ struct e2e_protection {
 	};
 };
 
-/* "none", "p1", "p2", "p5", "toyota" (what a configuration file says). */
+/* "none", "profile1", "profile2", "profile5", "toyota": what a configuration
+ * file says (E2E=); "(invalid)" for anything else. */
 const char *e2e_profile_name(enum e2e_profile p);
+/* The profile of a name above, in any case; E2E_PROFILE_INVALID if none. */
 enum e2e_profile e2e_profile_from_name(const char *name);
 /* The counter's modulus (15, 16, 256), or 0 for a profile without a counter. */
 unsigned e2e_profile_counter_modulus(enum e2e_profile p);

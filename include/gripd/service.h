@@ -6,7 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "gripd/candump.h"
+#include "gripd/canframe.h"
 #include "gripd/config.h"
 #include "gripd/consist.h"
 #include "gripd/inputs.h"
@@ -105,7 +105,7 @@ struct service_counters {
 /* The frames to send for one call. */
 struct service_out {
 	int n;                                    /* frames[0..n) */
-	struct candump_frame frames[SERVICE_OUT_MAX];
+	struct canframe frames[SERVICE_OUT_MAX];  /* time_us: the t_us of the call */
 	uint32_t status;                          /* SERVICE_STATUS_* they carry */
 	bool stepped;                             /* an observer step ran in this call */
 	struct observer_output est;               /* what they carry (valid when n > 0) */
@@ -115,6 +115,20 @@ struct service_out {
 	uint64_t first_saturated[SERVICE_OUT_MAX];
 };
 _Static_assert(CONFIG_EST_X_MAX <= 64, "first_saturated holds a bit per estimate");
+
+/* What service_on_frame did with one frame. */
+struct service_frame_result {
+	int msg;                        /* index in service.msgs, or -1: an error frame, or an
+					 * id no supervised message has (counted in unknown_id) */
+	bool bus_off;                   /* an error frame reporting bus-off: every message
+					 * recovers anew and the filter restarts */
+	enum supervise_verdict verdict; /* the message's supervision; SUPERVISE_INVALID when
+					 * msg is -1 */
+	int n_channels;                 /* service.msgs[msg].n_channels; 0 when msg is -1 */
+	/* channel[k]: the verdict on the value of service.msgs[msg].channels[k];
+	 * INPUTS_INVALID when it was not sampled (the frame was rejected) */
+	enum inputs_verdict channel[CONFIG_IN_X_MAX];
+};
 
 /* One supervised input message. */
 struct service_msg {
@@ -132,7 +146,7 @@ struct service_output {
 	bool fd;
 	bool extended;
 	uint8_t length;
-	enum config_e2e e2e;
+	enum e2e_profile e2e;
 	uint8_t data_id;
 	uint8_t counter;                          /* alive counter of the next frame, 0..15 */
 	const struct dbc_signal *sig[CONFIG_EST_X_MAX]; /* NULL: not carried */
@@ -150,7 +164,6 @@ struct service {
 	int trigger;                              /* index into msgs */
 	int n_outputs;
 	struct service_output outputs[SERVICE_OUT_MAX];
-	char if_output[CONFIG_IFNAME_MAX];
 
 	/* The ids the daemon's CAN_RAW filter must pass (SERVICE_WATCH_EXTENDED
 	 * set for an extended id), one per supervised message. */
@@ -188,10 +201,11 @@ struct service {
 int service_init(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
 		 const struct dbc *out_dbc, struct ini_error *err);
 
-/* A frame received at t_us. Fills *ret (ret->n may be 0) and returns
- * ret->n. Bad frames are counted, never an error. */
-int service_on_frame(struct service *s, const struct candump_frame *f, int64_t t_us,
-		     struct service_out *ret);
+/* A frame received at t_us (f->time_us is not used). Fills *ret (ret->n may
+ * be 0) and, unless ret_frame is NULL, *ret_frame with what became of f;
+ * returns ret->n. Bad frames are counted, never an error. */
+int service_on_frame(struct service *s, const struct canframe *f, int64_t t_us,
+		     struct service_out *ret, struct service_frame_result *ret_frame);
 
 /* Timeouts at t_us (the daemon calls it at service_next_deadline from a
  * timerfd; calling it more often is harmless). Fills *ret (heartbeat
@@ -214,7 +228,7 @@ const struct service_counters *service_counters(const struct service *s);
 
 /* The index in s->msgs of the supervised message frame f belongs to (same
  * id, same standard/extended kind), or -1 if none. */
-int service_find_msg(const struct service *s, const struct candump_frame *f);
+int service_find_msg(const struct service *s, const struct canframe *f);
 
 /* Every counter, one line per message and input ("ESP_02: frames=.. crc=..")
  * and, when any value was clamped to its field, one line naming each such

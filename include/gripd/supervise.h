@@ -9,7 +9,7 @@
 #include "gripd/config.h"
 #include "gripd/e2e.h"
 
-struct candump_frame;
+struct canframe;
 
 /*
  * What a receiving ECU checks before it uses a message (can.md, "End-to-end
@@ -65,10 +65,7 @@ struct supervise_msg {
 	bool extended;
 	bool fd;                    /* the DBC says CAN FD */
 	uint8_t length;             /* bytes, from the DBC */
-	enum config_e2e e2e;
-	struct e2e_p1_config p1;    /* the profile's parameters, built once (e2e == its profile) */
-	struct e2e_p2_config p2;
-	struct e2e_p5_config p5;
+	struct e2e_protection e2e;  /* the profile and its parameters, built once */
 	bool counter_check;
 	uint8_t max_counter_delta;
 	int64_t timeout_us;
@@ -91,7 +88,7 @@ int supervise_init(struct supervise_msg *m, const struct config_message *cm, uin
 
 /* Check one frame received at t_us (its id is the caller's match) and
  * update state and counters. */
-enum supervise_verdict supervise_frame(struct supervise_msg *m, const struct candump_frame *f,
+enum supervise_verdict supervise_frame(struct supervise_msg *m, const struct canframe *f,
 				       int64_t t_us);
 
 /* Timeout check at now_us: true while a good frame is younger than the

@@ -7,14 +7,16 @@
 
 static const char hex_upper[] = "0123456789ABCDEF";
 
+/* A line's diagnostic: no file and line 0 (the reader adds them). */
 static int __attribute__((format(printf, 4, 5)))
-fail(struct candump_error *err, int r, uint32_t column, const char *fmt, ...)
+fail(struct diag *err, int r, uint32_t column, const char *fmt, ...)
 {
 	va_list ap;
 
 	if (err) {
-		err->line = 0;
+		diag_clear(err);
 		err->column = column;
+		err->code = r;
 		va_start(ap, fmt);
 		vsnprintf(err->msg, sizeof(err->msg), fmt, ap);
 		va_end(ap);
@@ -43,12 +45,6 @@ static bool is_blank(char c)
 	return c == ' ' || c == '\t';
 }
 
-bool candump_fd_len_valid(unsigned len)
-{
-	return len <= 8 || len == 12 || len == 16 || len == 20 || len == 24 || len == 32 ||
-	       len == 48 || len == 64;
-}
-
 /* A byte for a message: 'c' or 0xNN (a static buffer per call site is not
  * needed: the result is copied by the caller's vsnprintf right away). */
 struct shown {
@@ -74,7 +70,7 @@ static struct shown show_byte(char c)
 /* Payload hex pairs from s[*pos] up to the first byte that is not a hex
  * digit; stores at most max bytes. */
 static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsigned max,
-		      const char *kind, unsigned *ret_len, struct candump_error *err)
+		      const char *kind, unsigned *ret_len, struct diag *err)
 {
 	size_t i = *pos;
 	unsigned len = 0;
@@ -97,12 +93,13 @@ static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsig
 	return 0;
 }
 
-int candump_parse(const char *s, size_t n, struct candump_frame *ret, struct candump_error *err)
+int candump_parse(const char *s, size_t n, struct candump_line *ret, struct diag *err)
 {
-	struct candump_frame f;
+	struct candump_line l;
+	struct canframe *f = &l.frame;
 	uint64_t sec = 0, usec = 0;
 	size_t i = 0, start;
-	unsigned digits, len = 0;
+	unsigned digits, len = 0, nibble;
 	uint32_t id = 0;
 	int r;
 
@@ -112,7 +109,7 @@ int candump_parse(const char *s, size_t n, struct candump_frame *ret, struct can
 		n--;
 	if (n == 0 || s[0] != '(')
 		return CANDUMP_SKIP;
-	memset(&f, 0, sizeof(f));
+	memset(&l, 0, sizeof(l));
 
 	/* (sec.usec) */
 	i = 1;
@@ -124,7 +121,7 @@ int candump_parse(const char *s, size_t n, struct candump_frame *ret, struct can
 	}
 	if (i == start)
 		return fail(err, -EINVAL, COL(i), "expected the timestamp's seconds (decimal digits)");
-	f.sec_digits = (uint8_t)(i - start);
+	l.sec_digits = (uint8_t)(i - start);
 	if (i >= n || s[i] != '.')
 		return fail(err, -EINVAL, COL(i), "expected '.' after the timestamp's seconds");
 	i++;
@@ -135,7 +132,7 @@ int candump_parse(const char *s, size_t n, struct candump_frame *ret, struct can
 	if (i >= n || s[i] != ')')
 		return fail(err, -EINVAL, COL(i), "expected ')' after 6 digits of microseconds");
 	i++;
-	f.ts_us = sec * 1000000u + usec;
+	f->time_us = sec * 1000000u + usec;
 
 	/* interface */
 	if (i >= n || !is_blank(s[i]))
@@ -151,7 +148,7 @@ int candump_parse(const char *s, size_t n, struct candump_frame *ret, struct can
 	if (i - start >= CANDUMP_IFNAME_MAX)
 		return fail(err, -ERANGE, COL(start), "interface name longer than %d bytes",
 			    CANDUMP_IFNAME_MAX - 1);
-	memcpy(f.ifname, s + start, i - start);
+	memcpy(l.ifname, s + start, i - start);
 	while (i < n && is_blank(s[i]))
 		i++;
 
@@ -168,85 +165,90 @@ int candump_parse(const char *s, size_t n, struct candump_frame *ret, struct can
 			    printable(s[i]));
 	digits = (unsigned)(i - start);
 	if (digits == 3) {
-		if (id > CANDUMP_SFF_MAX)
+		if (id > CANFRAME_SFF_MAX)
 			return fail(err, -ERANGE, COL(start), "standard id 0x%03X above 0x7FF", id);
 	} else if (digits == 8) {
 		if (id & CANDUMP_ERR_FLAG) {
-			if (id & ~(CANDUMP_ERR_FLAG | CANDUMP_EFF_MAX))
+			if (id & ~(CANDUMP_ERR_FLAG | CANFRAME_EFF_MAX))
 				return fail(err, -ERANGE, COL(start),
 					    "error frame id 0x%08X has bits above CAN_ERR_FLAG", id);
-			f.error = true;
-			id &= CANDUMP_EFF_MAX;
-		} else if (id > CANDUMP_EFF_MAX) {
+			f->flags |= CANFRAME_ERROR;
+			id &= CANFRAME_EFF_MAX;
+		} else if (id > CANFRAME_EFF_MAX) {
 			return fail(err, -ERANGE, COL(start), "extended id 0x%08X above 0x1FFFFFFF", id);
 		}
-		f.extended = true;
+		f->flags |= CANFRAME_EXTENDED;
 	} else {
 		return fail(err, -EINVAL, COL(start),
 			    "expected 3 (standard) or 8 (extended) hex digits of id, got %u", digits);
 	}
-	f.id = id;
+	f->id = id;
 	i++; /* '#' */
 
 	if (i < n && s[i] == '#') {
 		/* CAN FD: flags nibble, then data */
 		i++;
-		if (f.error)
+		if (f->flags & CANFRAME_ERROR)
 			return fail(err, -EINVAL, COL(i - 1), "an error frame cannot be CAN FD");
 		if (i >= n || hex_val(s[i]) < 0)
 			return fail(err, -EINVAL, COL(i), "expected the CAN FD flags (one hex digit) after '##'");
-		f.fd = true;
-		f.fd_flags = (uint8_t)hex_val(s[i]);
+		nibble = (unsigned)hex_val(s[i]);
+		f->flags |= CANFRAME_FD;
+		if (nibble & CANDUMP_FD_BRS)
+			f->flags |= CANFRAME_BRS;
+		if (nibble & CANDUMP_FD_ESI)
+			f->flags |= CANFRAME_ESI;
+		l.fd_flags_other = (uint8_t)(nibble & ~(CANDUMP_FD_BRS | CANDUMP_FD_ESI));
 		i++;
-		r = parse_data(s, n, &i, f.data, CANDUMP_DATA_MAX, "CAN FD", &len, err);
+		r = parse_data(s, n, &i, f->data, CANFRAME_DATA_MAX, "CAN FD", &len, err);
 		if (r < 0)
 			return r;
-		if (!candump_fd_len_valid(len))
+		if (!canframe_fd_len_valid(len))
 			return fail(err, -ERANGE, COL(i),
 				    "CAN FD length %u is not one of 0-8, 12, 16, 20, 24, 32, 48, 64", len);
-		f.len = (uint8_t)len;
+		f->len = (uint8_t)len;
 	} else if (i < n && (s[i] == 'R' || s[i] == 'r')) {
 		i++;
-		f.remote = true;
+		f->flags |= CANFRAME_REMOTE;
 		if (i < n && is_digit(s[i])) {
 			if (s[i] > '8')
 				return fail(err, -ERANGE, COL(i), "remote frame length %c over 8", s[i]);
-			f.len = (uint8_t)(s[i] - '0');
+			f->len = (uint8_t)(s[i] - '0');
 			i++;
 		}
 	} else {
-		r = parse_data(s, n, &i, f.data, CANDUMP_CLASSIC_MAX, "classic", &len, err);
+		r = parse_data(s, n, &i, f->data, CANFRAME_CLASSIC_MAX, "classic", &len, err);
 		if (r < 0)
 			return r;
-		f.len = (uint8_t)len;
+		f->len = (uint8_t)len;
 		if (i < n && s[i] == '_') {
 			int dlc;
 
 			i++;
 			dlc = i < n ? hex_val(s[i]) : -1;
-			if (len != CANDUMP_CLASSIC_MAX)
+			if (len != CANFRAME_CLASSIC_MAX)
 				return fail(err, -EINVAL, COL(i - 1),
 					    "a raw DLC ('_') needs 8 data bytes, got %u", len);
 			if (dlc < 9)
 				return fail(err, -EINVAL, COL(i), "expected a raw DLC 9..F after '_'");
-			f.len8_dlc = (uint8_t)dlc;
+			f->len8_dlc = (uint8_t)dlc;
 			i++;
 		}
 	}
 
 	/* optional direction mark, then the end */
 	if (i + 2 == n && s[i] == ' ' && (s[i + 1] == 'R' || s[i + 1] == 'T')) {
-		f.dir = s[i + 1];
+		l.dir = s[i + 1];
 		i += 2;
 	}
 	if (i < n) {
-		if (f.remote || f.len8_dlc)
+		if ((f->flags & CANFRAME_REMOTE) || f->len8_dlc)
 			return fail(err, -EINVAL, COL(i), "expected end of line, got %s",
 				    printable(s[i]));
 		return fail(err, -EINVAL, COL(i), "expected a hex digit or end of line, got %s",
 			    printable(s[i]));
 	}
-	*ret = f;
+	*ret = l;
 	return 0;
 }
 
@@ -275,48 +277,67 @@ static size_t put_dec(char *p, uint64_t v, unsigned width)
 	return k;
 }
 
-int candump_format(const struct candump_frame *f, char *buf, size_t size)
+int candump_line_set(struct candump_line *ret, const struct canframe *f, const char *ifname)
 {
-	char tmp[CANDUMP_TEXT_MAX];
-	size_t n = 0, iflen;
-	unsigned k;
+	size_t iflen = strnlen(ifname, CANDUMP_IFNAME_MAX);
 
-	iflen = strnlen(f->ifname, CANDUMP_IFNAME_MAX);
 	if (iflen == 0 || iflen >= CANDUMP_IFNAME_MAX)
 		return -EINVAL;
-	if (f->sec_digits > CANDUMP_SEC_DIGITS_MAX ||
-	    f->ts_us / 1000000u >= 1000000000000u /* 10^CANDUMP_SEC_DIGITS_MAX */)
+	memset(ret, 0, sizeof(*ret));
+	ret->frame = *f;
+	memcpy(ret->ifname, ifname, iflen);
+	return 0;
+}
+
+int candump_format(const struct candump_line *l, char *buf, size_t size)
+{
+	const struct canframe *f = &l->frame;
+	bool extended = f->flags & CANFRAME_EXTENDED, error = f->flags & CANFRAME_ERROR;
+	bool fd = f->flags & CANFRAME_FD, remote = f->flags & CANFRAME_REMOTE;
+	char tmp[CANDUMP_TEXT_MAX];
+	size_t n = 0, iflen;
+	unsigned k, nibble;
+
+	iflen = strnlen(l->ifname, CANDUMP_IFNAME_MAX);
+	if (iflen == 0 || iflen >= CANDUMP_IFNAME_MAX)
 		return -EINVAL;
-	if (f->fd ? (!candump_fd_len_valid(f->len) || f->remote || f->error)
-		  : f->len > CANDUMP_CLASSIC_MAX)
+	if (l->sec_digits > CANDUMP_SEC_DIGITS_MAX ||
+	    f->time_us / 1000000u >= 1000000000000u /* 10^CANDUMP_SEC_DIGITS_MAX */)
 		return -EINVAL;
-	if (f->len8_dlc && (f->fd || f->remote || f->len != CANDUMP_CLASSIC_MAX || f->len8_dlc < 9 ||
+	if (fd ? (!canframe_fd_len_valid(f->len) || remote || error) : f->len > CANFRAME_CLASSIC_MAX)
+		return -EINVAL;
+	if (f->len8_dlc && (fd || remote || f->len != CANFRAME_CLASSIC_MAX || f->len8_dlc < 9 ||
 			    f->len8_dlc > 15))
 		return -EINVAL;
-	if (f->extended ? f->id > CANDUMP_EFF_MAX : (f->id > CANDUMP_SFF_MAX || f->error))
+	if (extended ? f->id > CANFRAME_EFF_MAX : (f->id > CANFRAME_SFF_MAX || error))
 		return -EINVAL;
-	if (f->dir && f->dir != 'R' && f->dir != 'T')
+	if (l->dir && l->dir != 'R' && l->dir != 'T')
 		return -EINVAL;
 
 	tmp[n++] = '(';
-	n += put_dec(tmp + n, f->ts_us / 1000000u, f->sec_digits);
+	n += put_dec(tmp + n, f->time_us / 1000000u, l->sec_digits);
 	tmp[n++] = '.';
-	n += put_dec(tmp + n, f->ts_us % 1000000u, 6);
+	n += put_dec(tmp + n, f->time_us % 1000000u, 6);
 	tmp[n++] = ')';
 	tmp[n++] = ' ';
-	memcpy(tmp + n, f->ifname, iflen);
+	memcpy(tmp + n, l->ifname, iflen);
 	n += iflen;
 	tmp[n++] = ' ';
-	if (f->extended)
-		n += put_hex(tmp + n, f->id | (f->error ? CANDUMP_ERR_FLAG : 0u), 8);
+	if (extended)
+		n += put_hex(tmp + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), 8);
 	else
 		n += put_hex(tmp + n, f->id, 3);
 	tmp[n++] = '#';
-	if (f->fd) {
+	if (fd) {
+		nibble = l->fd_flags_other & ~(CANDUMP_FD_BRS | CANDUMP_FD_ESI);
+		if (f->flags & CANFRAME_BRS)
+			nibble |= CANDUMP_FD_BRS;
+		if (f->flags & CANFRAME_ESI)
+			nibble |= CANDUMP_FD_ESI;
 		tmp[n++] = '#';
-		tmp[n++] = hex_upper[f->fd_flags & 0xFu];
+		tmp[n++] = hex_upper[nibble & 0xFu];
 	}
-	if (f->remote) {
+	if (remote) {
 		tmp[n++] = 'R';
 		if (f->len)
 			tmp[n++] = (char)('0' + f->len);
@@ -328,9 +349,9 @@ int candump_format(const struct candump_frame *f, char *buf, size_t size)
 			tmp[n++] = hex_upper[f->len8_dlc];
 		}
 	}
-	if (f->dir) {
+	if (l->dir) {
 		tmp[n++] = ' ';
-		tmp[n++] = f->dir;
+		tmp[n++] = l->dir;
 	}
 	if (n + 1 > size)
 		return -ENOSPC;
@@ -339,9 +360,10 @@ int candump_format(const struct candump_frame *f, char *buf, size_t size)
 	return (int)n;
 }
 
-void candump_reader_init(struct candump_reader *r, FILE *f)
+void candump_reader_init(struct candump_reader *r, FILE *f, const char *name)
 {
 	r->f = f;
+	r->name = name;
 	r->line = 0;
 	r->skipped = 0;
 	r->buf[0] = '\0';
@@ -375,8 +397,17 @@ int candump_read_line(struct candump_reader *r, const char **ret_line, size_t *r
 	return 1;
 }
 
-int candump_read_frame(struct candump_reader *r, struct candump_frame *ret,
-		       struct candump_error *err)
+/* Where the line read last is: the reader's file and line (column and
+ * message are the parser's, or set here). */
+static void at_line(const struct candump_reader *r, struct diag *err)
+{
+	if (err) {
+		snprintf(err->file, sizeof(err->file), "%s", r->name ? r->name : "");
+		err->line = r->line;
+	}
+}
+
+int candump_read_frame(struct candump_reader *r, struct candump_line *ret, struct diag *err)
 {
 	const char *line;
 	size_t len;
@@ -386,15 +417,13 @@ int candump_read_frame(struct candump_reader *r, struct candump_frame *ret,
 		k = candump_read_line(r, &line, &len);
 		if (k == -EMSGSIZE) {
 			fail(err, k, CANDUMP_LINE_MAX + 1u, "line longer than %d bytes", CANDUMP_LINE_MAX);
-			if (err)
-				err->line = r->line;
+			at_line(r, err);
 			return k;
 		}
 		if (k <= 0) {
 			if (k < 0)
 				fail(err, k, 0, "read error");
-			if (err)
-				err->line = r->line;
+			at_line(r, err);
 			return k;
 		}
 		k = candump_parse(line, len, ret, err);
@@ -403,18 +432,17 @@ int candump_read_frame(struct candump_reader *r, struct candump_frame *ret,
 			continue;
 		}
 		if (k < 0) {
-			if (err)
-				err->line = r->line;
+			at_line(r, err);
 			return k;
 		}
 		return 1;
 	}
 }
 
-int candump_write(FILE *f, const struct candump_frame *fr)
+int candump_write(FILE *f, const struct candump_line *l)
 {
 	char buf[CANDUMP_TEXT_MAX];
-	int n = candump_format(fr, buf, sizeof(buf));
+	int n = candump_format(l, buf, sizeof(buf));
 
 	if (n < 0)
 		return n;

@@ -106,7 +106,7 @@ static int64_t timespec_us(const struct timespec *ts)
 	return (int64_t)ts->tv_sec * 1000000 + (int64_t)(ts->tv_nsec / 1000);
 }
 
-void canio_decode_error(const struct candump_frame *f, struct canio_bus_error *ret)
+void canio_decode_error(const struct canframe *f, struct canio_bus_error *ret)
 {
 	memset(ret, 0, sizeof(*ret));
 	ret->err_class = f->id & CAN_ERR_MASK;
@@ -121,26 +121,33 @@ void canio_decode_error(const struct candump_frame *f, struct canio_bus_error *r
 	}
 }
 
-/* The kernel's frame as the project's frame (candump_frame is what the
- * service, the logs and the tests all speak). */
-static void from_kernel(const struct canfd_frame *k, bool fd, const char *ifname,
-			struct candump_frame *f)
+/* The kernel's frame as the project's frame (canframe is what the service,
+ * the logs and the tests all speak). */
+static void from_kernel(const struct canfd_frame *k, bool fd, struct canframe *f)
 {
 	unsigned max = fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN;
 	unsigned len = k->len > max ? max : k->len; /* never trust a length beyond the read */
+	bool error = (k->can_id & CAN_ERR_FLAG) != 0;
+	bool extended = error || (k->can_id & CAN_EFF_FLAG) != 0;
 
 	memset(f, 0, sizeof(*f));
-	f->error = (k->can_id & CAN_ERR_FLAG) != 0;
-	f->extended = f->error || (k->can_id & CAN_EFF_FLAG) != 0;
-	f->remote = !f->error && (k->can_id & CAN_RTR_FLAG) != 0;
-	if (f->error)
+	if (error)
+		f->flags |= CANFRAME_ERROR;
+	if (extended)
+		f->flags |= CANFRAME_EXTENDED;
+	if (!error && (k->can_id & CAN_RTR_FLAG) != 0)
+		f->flags |= CANFRAME_REMOTE;
+	if (error)
 		f->id = k->can_id & CAN_ERR_MASK; /* the class bits, as candump_parse gives them */
 	else
-		f->id = k->can_id & (f->extended ? CAN_EFF_MASK : CAN_SFF_MASK);
-	f->fd = fd;
+		f->id = k->can_id & (extended ? CAN_EFF_MASK : CAN_SFF_MASK);
 	f->len = (uint8_t)len;
 	if (fd) {
-		f->fd_flags = (uint8_t)(k->flags & (CANFD_BRS | CANFD_ESI));
+		f->flags |= CANFRAME_FD;
+		if (k->flags & CANFD_BRS)
+			f->flags |= CANFRAME_BRS;
+		if (k->flags & CANFD_ESI)
+			f->flags |= CANFRAME_ESI;
 	} else {
 		const struct can_frame *c = (const struct can_frame *)(const void *)k;
 
@@ -148,7 +155,6 @@ static void from_kernel(const struct canfd_frame *k, bool fd, const char *ifname
 			f->len8_dlc = c->len8_dlc;
 	}
 	memcpy(f->data, k->data, len);
-	memcpy(f->ifname, ifname, strlen(ifname) + 1);
 }
 
 int canio_recv(struct canio *c, struct canio_rx *ret)
@@ -219,11 +225,11 @@ int canio_recv(struct canio *c, struct canio_rx *ret)
 		c->stats.rx_no_timestamp++;
 	}
 
-	from_kernel(&frame, n == (ssize_t)CANFD_MTU, c->ifname, &ret->frame);
-	ret->frame.ts_us = t_real > 0 ? (uint64_t)t_real : 0;
+	from_kernel(&frame, n == (ssize_t)CANFD_MTU, &ret->frame);
+	ret->frame.time_us = t_real > 0 ? (uint64_t)t_real : 0;
 	ret->t_real_us = t_real;
 	ret->t_mono_us = timespec_us(&now_mono) - age;
-	if (ret->frame.error) {
+	if (ret->frame.flags & CANFRAME_ERROR) {
 		canio_decode_error(&ret->frame, &ret->bus_error);
 		c->stats.rx_error_frames++;
 	} else {
@@ -233,25 +239,27 @@ int canio_recv(struct canio *c, struct canio_rx *ret)
 	return 0;
 }
 
-int canio_send(struct canio *c, const struct candump_frame *f)
+int canio_send(struct canio *c, const struct canframe *f)
 {
+	bool fd = f->flags & CANFRAME_FD, extended = f->flags & CANFRAME_EXTENDED;
 	struct canfd_frame k;
-	size_t mtu = f->fd ? CANFD_MTU : CAN_MTU;
+	size_t mtu = fd ? CANFD_MTU : CAN_MTU;
 	ssize_t n;
 
-	if (f->remote || f->error)
+	if (f->flags & (CANFRAME_REMOTE | CANFRAME_ERROR))
 		return -EINVAL;
-	if (f->fd && !c->fd_frames)
+	if (fd && !c->fd_frames)
 		return -EPROTONOSUPPORT;
-	if (f->len > (f->fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN))
+	if (f->len > (fd ? CANFD_MAX_DLEN : CAN_MAX_DLEN))
 		return -EINVAL;
-	if (f->id > (f->extended ? CAN_EFF_MASK : CAN_SFF_MASK))
+	if (f->id > (extended ? CAN_EFF_MASK : CAN_SFF_MASK))
 		return -EINVAL;
 	memset(&k, 0, sizeof(k));
-	k.can_id = f->id | (f->extended ? CAN_EFF_FLAG : 0U);
+	k.can_id = f->id | (extended ? CAN_EFF_FLAG : 0U);
 	k.len = f->len;
-	if (f->fd)
-		k.flags = (uint8_t)(f->fd_flags & (CANFD_BRS | CANFD_ESI));
+	if (fd)
+		k.flags = (uint8_t)(((f->flags & CANFRAME_BRS) ? CANFD_BRS : 0) |
+				    ((f->flags & CANFRAME_ESI) ? CANFD_ESI : 0));
 	memcpy(k.data, f->data, f->len);
 
 	n = send(c->fd, &k, mtu, MSG_DONTWAIT | MSG_NOSIGNAL);

@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <string.h>
+#include <strings.h>
 
 /* ---- CRCs (MSB first) */
 
@@ -79,7 +80,7 @@ const char *e2e_status_name(enum e2e_status s)
 	case E2E_STATUS_X_MAX:
 		break;
 	}
-	return "?";
+	return "(invalid)";
 }
 
 /* ---- nibbles at bit offsets (a multiple of 4; bit 0 = LSB of byte 0) */
@@ -342,7 +343,7 @@ const char *e2e_alive_status_name(enum e2e_alive_status s)
 	case E2E_ALIVE_X_MAX:
 		break;
 	}
-	return "?";
+	return "(invalid)";
 }
 
 bool e2e_alive_usable(enum e2e_alive_status s)
@@ -426,15 +427,15 @@ out:
 
 static const char *const profile_names[E2E_PROFILE_X_MAX] = {
 	[E2E_PROFILE_NONE] = "none",
-	[E2E_PROFILE_1] = "p1",
-	[E2E_PROFILE_2] = "p2",
-	[E2E_PROFILE_5] = "p5",
+	[E2E_PROFILE_1] = "profile1",
+	[E2E_PROFILE_2] = "profile2",
+	[E2E_PROFILE_5] = "profile5",
 	[E2E_PROFILE_TOYOTA] = "toyota",
 };
 
 const char *e2e_profile_name(enum e2e_profile p)
 {
-	return p >= 0 && p < E2E_PROFILE_X_MAX ? profile_names[p] : "?";
+	return p >= 0 && p < E2E_PROFILE_X_MAX ? profile_names[p] : "(invalid)";
 }
 
 enum e2e_profile e2e_profile_from_name(const char *name)
@@ -442,7 +443,7 @@ enum e2e_profile e2e_profile_from_name(const char *name)
 	int p;
 
 	for (p = 0; p < E2E_PROFILE_X_MAX; p++)
-		if (strcmp(profile_names[p], name) == 0)
+		if (strcasecmp(profile_names[p], name) == 0)
 			return (enum e2e_profile)p;
 	return E2E_PROFILE_INVALID;
 }

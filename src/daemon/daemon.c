@@ -112,43 +112,11 @@ int daemon_load(struct daemon *d, int idx)
 	return GRIPD_EXIT_OK;
 }
 
-/* Which check a frame failed, from the counter that moved. */
-static enum supervise_verdict verdict_of(const struct supervise_counters *a,
-					 const struct supervise_counters *b)
-{
-	if (b->wrong_kind != a->wrong_kind)
-		return SUPERVISE_KIND;
-	if (b->bad_dlc != a->bad_dlc)
-		return SUPERVISE_BAD_DLC;
-	if (b->short_frame != a->short_frame)
-		return SUPERVISE_SHORT;
-	if (b->long_frame != a->long_frame)
-		return SUPERVISE_LONG;
-	if (b->crc != a->crc)
-		return SUPERVISE_CRC;
-	if (b->counter_repeated != a->counter_repeated)
-		return SUPERVISE_COUNTER_REPEATED;
-	if (b->counter_wrong != a->counter_wrong)
-		return SUPERVISE_COUNTER_WRONG;
-	return SUPERVISE_OK;
-}
-
-static const char *input_verdict_of(const struct inputs_counters *a, const struct inputs_counters *b)
-{
-	if (b->qualifier != a->qualifier)
-		return inputs_verdict_name(INPUTS_QUALIFIER);
-	if (b->not_available != a->not_available)
-		return inputs_verdict_name(INPUTS_NOT_AVAILABLE);
-	if (b->implausible != a->implausible)
-		return inputs_verdict_name(INPUTS_IMPLAUSIBLE);
-	return NULL;
-}
-
 /* A frame's id as candump writes it, and its time as seconds.microseconds. */
 #define FRAME_ID_FMT "%0*" PRIX32
-#define FRAME_ID_ARG(f) ((f)->extended ? 8 : 3), (f)->id
+#define FRAME_ID_ARG(f) (((f)->flags & CANFRAME_EXTENDED) ? 8 : 3), (f)->id
 #define FRAME_TS_FMT "%" PRIu64 ".%06" PRIu64
-#define FRAME_TS_ARG(f) ((f)->ts_us / 1000000u), ((f)->ts_us % 1000000u)
+#define FRAME_TS_ARG(f) ((f)->time_us / 1000000u), ((f)->time_us % 1000000u)
 
 static void dump_estimates(FILE *fp, int64_t t_us, const struct service_out *o)
 {
@@ -175,7 +143,7 @@ static void log_saturations(const struct service *s, const struct service_out *o
 	int i, e;
 
 	for (i = 0; i < out->n && i < s->n_outputs; i++) {
-		const struct candump_frame *f = &out->frames[i];
+		const struct canframe *f = &out->frames[i];
 
 		for (e = 0; e < CONFIG_EST_X_MAX; e++)
 			if ((out->first_saturated[i] >> e) & 1u)
@@ -196,94 +164,113 @@ static const char *frame_where(const struct daemon *d, char *buf, size_t size)
 	return buf;
 }
 
-int daemon_feed(struct daemon *d, const struct candump_frame *f, int64_t t_us,
+/* The input DBC's name of the message with f's id, for a message. */
+static const char *message_name(struct daemon *d, const struct canframe *f)
+{
+	const struct dbc_message *dm = dbc_find_message(
+		&daemon_current(d)->dbc_in,
+		f->id | ((f->flags & CANFRAME_EXTENDED) ? DBC_ID_EXTENDED : 0u));
+
+	return dm != NULL ? dm->name : "?";
+}
+
+/* An error frame: bus-off warned, others noticed (at most a burst of each). */
+static void log_error_frame(struct daemon *d, const struct canframe *f,
+			    const struct service_frame_result *fr, const char *w)
+{
+	struct daemon_service_totals t;
+	bool announce;
+
+	daemon_service_totals(d, &t);
+	if (fr->bus_off) {
+		if (log_burst_ok(t.bus_off, &announce))
+			log_msg(LOG_WARNING, announce ? "further bus-off reports are only counted"
+					: "%sbus-off reported at " FRAME_TS_FMT " (error frame " FRAME_ID_FMT ")",
+				w, FRAME_TS_ARG(f), 8, f->id | CAN_ERR_FLAG);
+	} else if (log_burst_ok(t.error_frames, &announce)) {
+		log_msg(LOG_NOTICE, announce ? "further error frames are only counted"
+				: "%sCAN error frame " FRAME_ID_FMT " at " FRAME_TS_FMT " (class 0x%" PRIX32 ")",
+			w, 8, f->id | CAN_ERR_FLAG, FRAME_TS_ARG(f), (uint32_t)(f->id & CAN_ERR_MASK));
+	}
+}
+
+/* A frame of a supervised message: its rejection, and each value rejected
+ * or dumped. */
+static void log_message_frame(struct daemon *d, const struct canframe *f, int64_t t_us,
+			      const struct service_frame_result *fr, const char *w)
+{
+	const struct service *s = &daemon_current(d)->service;
+	const struct service_msg *m = &s->msgs[fr->msg];
+	const char *name = NULL;
+	bool announce;
+	int k;
+
+	if (fr->verdict != SUPERVISE_OK) {
+		d->n.rejected++;
+		if (log_burst_ok(d->n.rejected, &announce)) {
+			if (announce)
+				log_msg(LOG_WARNING, "further rejected frames are only counted");
+			else
+				log_msg(LOG_WARNING, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
+					" rejected: %s (length %u)", w, FRAME_ID_ARG(f), message_name(d, f),
+					FRAME_TS_ARG(f), supervise_verdict_name(fr->verdict), (unsigned)f->len);
+		}
+	}
+	for (k = 0; k < fr->n_channels; k++) {
+		const struct inputs_channel *ch = &s->channels[m->channels[k]];
+		enum inputs_verdict v = fr->channel[k];
+
+		if (v != INPUTS_OK && v != INPUTS_INVALID) {
+			d->n.input_rejected++;
+			if (log_burst_ok(d->n.input_rejected, &announce)) {
+				if (announce) {
+					log_msg(LOG_NOTICE, "further rejected signal values are only counted");
+				} else {
+					if (name == NULL)
+						name = message_name(d, f);
+					log_msg(LOG_NOTICE, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
+						": %s value rejected: %s", w, FRAME_ID_ARG(f), name,
+						FRAME_TS_ARG(f), config_input_name(ch->input),
+						inputs_verdict_name(v));
+				}
+			}
+		}
+		if (d->dump_inputs != NULL && v == INPUTS_OK)
+			fprintf(d->dump_inputs, "%" PRId64 ",%s,%.17g\n", t_us,
+				config_input_name(ch->input), ch->value);
+	}
+}
+
+int daemon_feed(struct daemon *d, const struct canframe *f, int64_t t_us,
 		struct service_out *out)
 {
 	struct service *s = &daemon_current(d)->service;
-	struct supervise_counters before;
-	uint32_t accepted_before[CONFIG_IN_X_MAX];
-	struct inputs_counters in_before[CONFIG_IN_X_MAX];
+	struct service_frame_result fr;
 	char wbuf[CONFIG_PATH_MAX + 32];
 	const char *w = frame_where(d, wbuf, sizeof(wbuf));
 	bool announce;
-	int mi, n, k;
+	int n;
 
-	mi = f->error ? -1 : service_find_msg(s, f);
-	if (mi >= 0) {
-		before = s->msgs[mi].sup.n;
-		for (k = 0; k < s->msgs[mi].n_channels; k++) {
-			const struct inputs_channel *ch = &s->channels[s->msgs[mi].channels[k]];
-
-			in_before[k] = ch->n;
-			accepted_before[k] = ch->n.accepted;
-		}
-	}
-
-	n = service_on_frame(s, f, t_us, out);
+	n = service_on_frame(s, f, t_us, out, &fr);
 	d->n.frames_in++;
 
-	if (f->error) {
-		d->n.error_frames++;
-		if (f->id & CAN_ERR_BUSOFF) {
-			d->n.bus_off++;
-			if (log_burst_ok(d->n.bus_off, &announce))
-				log_msg(LOG_WARNING, announce ? "further bus-off reports are only counted"
-						: "%sbus-off reported at " FRAME_TS_FMT " (error frame " FRAME_ID_FMT ")",
-					w, FRAME_TS_ARG(f), 8, f->id | CANDUMP_ERR_FLAG);
-		} else if (log_burst_ok(d->n.error_frames, &announce)) {
-			log_msg(LOG_NOTICE, announce ? "further error frames are only counted"
-					: "%sCAN error frame " FRAME_ID_FMT " at " FRAME_TS_FMT " (class 0x%" PRIX32 ")",
-				w, 8, f->id | CANDUMP_ERR_FLAG, FRAME_TS_ARG(f), (uint32_t)(f->id & CAN_ERR_MASK));
-		}
-	} else if (mi < 0) {
-		d->n.unknown_id++;
-		if (log_burst_ok(d->n.unknown_id, &announce))
+	if (f->flags & CANFRAME_ERROR) {
+		log_error_frame(d, f, &fr, w);
+	} else if (fr.msg < 0) {
+		struct daemon_service_totals t;
+
+		daemon_service_totals(d, &t);
+		if (log_burst_ok(t.unknown_id, &announce))
 			log_msg(LOG_DEBUG, announce ? "further frames of unknown ids are only counted"
 					: "%sframe " FRAME_ID_FMT " at " FRAME_TS_FMT ": id not in the configuration, ignored",
 				w, FRAME_ID_ARG(f), FRAME_TS_ARG(f));
 	} else {
-		const struct service_msg *m = &s->msgs[mi];
-		const struct dbc_message *dm = dbc_find_message(
-			&daemon_current(d)->dbc_in, f->id | (f->extended ? DBC_ID_EXTENDED : 0u));
-		const char *name = dm != NULL ? dm->name : "?";
-		enum supervise_verdict v = verdict_of(&before, &m->sup.n);
-
-		if (v != SUPERVISE_OK) {
-			d->n.rejected++;
-			if (log_burst_ok(d->n.rejected, &announce)) {
-				if (announce)
-					log_msg(LOG_WARNING, "further rejected frames are only counted");
-				else
-					log_msg(LOG_WARNING, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
-						" rejected: %s (length %u)", w, FRAME_ID_ARG(f), name,
-						FRAME_TS_ARG(f), supervise_verdict_name(v), (unsigned)f->len);
-			}
-		}
-		for (k = 0; k < m->n_channels; k++) {
-			const struct inputs_channel *ch = &s->channels[m->channels[k]];
-			const char *why = input_verdict_of(&in_before[k], &ch->n);
-
-			if (why != NULL) {
-				d->n.input_rejected++;
-				if (log_burst_ok(d->n.input_rejected, &announce)) {
-					if (announce)
-						log_msg(LOG_NOTICE, "further rejected signal values are only counted");
-					else
-						log_msg(LOG_NOTICE, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
-							": %s value rejected: %s", w, FRAME_ID_ARG(f), name,
-							FRAME_TS_ARG(f), config_input_name(ch->input), why);
-				}
-			}
-			if (d->dump_inputs != NULL && ch->n.accepted != accepted_before[k])
-				fprintf(d->dump_inputs, "%" PRId64 ",%s,%.17g\n", t_us,
-					config_input_name(ch->input), ch->value);
-		}
+		log_message_frame(d, f, t_us, &fr, w);
 	}
 
 	if (d->dump_estimates != NULL && out->stepped)
 		dump_estimates(d->dump_estimates, t_us, out);
 	log_saturations(s, out);
-	d->n.frames_out += (uint64_t)(n > 0 ? n : 0);
 	return n;
 }
 
@@ -293,24 +280,43 @@ int daemon_timer(struct daemon *d, int64_t t_us, struct service_out *out)
 
 	log_saturations(&daemon_current(d)->service, out);
 	d->n.timer_runs++;
-	d->n.frames_out += (uint64_t)(n > 0 ? n : 0);
 	return n;
+}
+
+void daemon_service_totals(const struct daemon *d, struct daemon_service_totals *ret)
+{
+	const struct service_counters *n = service_counters(&d->slots[d->active]->service);
+
+	*ret = d->retired;
+	ret->unknown_id += n->unknown_id;
+	ret->error_frames += n->error_frames;
+	ret->bus_off += n->bus_off;
+	ret->frames_out += n->frames_out;
+}
+
+void daemon_swap(struct daemon *d, int idx)
+{
+	daemon_service_totals(d, &d->retired);
+	d->active = idx;
+	d->n.reloads++;
 }
 
 void daemon_log_counters(struct daemon *d, int prio)
 {
 	static char buf[16384]; /* static: the counters may be printed from the steady loop */
 	const struct daemon_counters *c = &d->n;
+	struct daemon_service_totals t;
 	char *line, *next;
 	int r;
 
+	daemon_service_totals(d, &t);
 	log_msg(prio, "counters: lines=%" PRIu64 " skipped_lines=%" PRIu64 " bad_lines=%" PRIu64
 		" long_lines=%" PRIu64 " frames_in=%" PRIu64 " unknown_id=%" PRIu64 " rejected=%" PRIu64
 		" input_rejected=%" PRIu64 " error_frames=%" PRIu64 " bus_off=%" PRIu64
 		" frames_out=%" PRIu64 " send_dropped=%" PRIu64 " send_errors=%" PRIu64
 		" timer_runs=%" PRIu64 " reloads=%" PRIu64 " reload_failures=%" PRIu64,
-		c->lines, c->skipped_lines, c->bad_lines, c->long_lines, c->frames_in, c->unknown_id,
-		c->rejected, c->input_rejected, c->error_frames, c->bus_off, c->frames_out,
+		c->lines, c->skipped_lines, c->bad_lines, c->long_lines, c->frames_in, t.unknown_id,
+		c->rejected, c->input_rejected, t.error_frames, t.bus_off, t.frames_out,
 		c->send_dropped, c->send_errors, c->timer_runs, c->reloads, c->reload_failures);
 	r = service_format_counters(&daemon_current(d)->service, buf, sizeof(buf));
 	if (r < 0)

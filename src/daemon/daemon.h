@@ -24,24 +24,30 @@ struct daemon_slot {
 };
 
 /* Input the daemon itself rejected or ignored, and its own I/O (the service's
- * counters cover supervision and the filter). Cumulative. */
+ * counters cover supervision and the filter, unknown ids, error frames and
+ * bus-off reports, and the estimate frames). Cumulative. */
 struct daemon_counters {
 	uint64_t lines;          /* offline: lines read */
 	uint64_t skipped_lines;  /* offline: lines not starting with '(' (canplayer skips them) */
 	uint64_t bad_lines;      /* offline: malformed lines (truncated, bad hex, DLC > 8, ...) */
 	uint64_t long_lines;     /* offline: lines longer than CANDUMP_LINE_MAX */
 	uint64_t frames_in;      /* frames given to the service */
-	uint64_t unknown_id;     /* frames of an id no configured message has: ignored */
 	uint64_t rejected;       /* frames the service's supervision rejected (CRC, counter, length, ...) */
 	uint64_t input_rejected; /* signal values rejected (qualifier, not available, implausible) */
-	uint64_t error_frames;   /* CAN error frames */
-	uint64_t bus_off;        /* error frames reporting bus-off */
-	uint64_t frames_out;     /* estimate frames written or sent */
 	uint64_t send_dropped;   /* live: sends refused (queue full, EAGAIN/ENOBUFS) */
 	uint64_t send_errors;    /* live: other send failures */
 	uint64_t timer_runs;     /* service_on_timer calls */
 	uint64_t reloads;        /* SIGHUP: configurations swapped in */
 	uint64_t reload_failures;/* SIGHUP: new configurations that did not load (old one kept) */
+};
+
+/* Counters of the service that the daemon reports cumulative over reloads
+ * (service_counters' of the same names). */
+struct daemon_service_totals {
+	uint64_t unknown_id;     /* frames of an id no configured message has: ignored */
+	uint64_t error_frames;   /* CAN error frames */
+	uint64_t bus_off;        /* error frames reporting bus-off */
+	uint64_t frames_out;     /* estimate frames written or sent */
 };
 
 /* The state file of what the running service learned (state.c). */
@@ -59,6 +65,7 @@ struct daemon {
 	struct daemon_slot *slots[2];
 	int active;                  /* index of the running slot */
 	struct daemon_counters n;
+	struct daemon_service_totals retired; /* of the services reloads swapped out */
 	FILE *dump_inputs;           /* --dump-inputs, or NULL */
 	FILE *dump_estimates;        /* --dump-estimates, or NULL */
 	const char *input_name;      /* offline: the input's name in messages ("-" = stdin) */
@@ -86,11 +93,18 @@ int daemon_load(struct daemon *d, int idx);
 /* One frame (offline line or CAN read) at t_us: to the service, its
  * rejections counted and logged, the dumps written. The frames to send are
  * in *out; returns out->n. */
-int daemon_feed(struct daemon *d, const struct candump_frame *f, int64_t t_us,
+int daemon_feed(struct daemon *d, const struct canframe *f, int64_t t_us,
 		struct service_out *out);
 
 /* Timeouts up to t_us, as daemon_feed. */
 int daemon_timer(struct daemon *d, int64_t t_us, struct service_out *out);
+
+/* The running service's counters plus those of the services it replaced. */
+void daemon_service_totals(const struct daemon *d, struct daemon_service_totals *ret);
+
+/* Makes slot idx (loaded by daemon_load) the running one, keeping the
+ * totals of the one it replaces; counts a reload. */
+void daemon_swap(struct daemon *d, int idx);
 
 /* Logs every counter (daemon, service, per message and input) at prio. */
 void daemon_log_counters(struct daemon *d, int prio);

@@ -215,7 +215,7 @@ static void drain_can(struct loop *l, struct canio *c)
 			log_msg(LOG_ERR, "%s: receive failed: %s", c->ifname, strerror(-r));
 			break;
 		}
-		if (c != &l->can[l->d->active].in && !rx.frame.error)
+		if (c != &l->can[l->d->active].in && !(rx.frame.flags & CANFRAME_ERROR))
 			continue; /* the output socket only reports bus errors */
 		daemon_feed(l->d, &rx.frame, rx.t_mono_us + l->suspended_us, &l->o);
 		send_out(l, &l->o);
@@ -299,8 +299,7 @@ static void reload(struct loop *l)
 	daemon_state_save(d, "reload"); /* the old configuration's, under its fingerprint */
 	can_unwatch(l, old);
 	can_close(&l->can[old]);
-	d->active = spare;
-	d->n.reloads++;
+	daemon_swap(d, spare);
 	daemon_state_configure(d, true);
 	daemon_state_load(d);
 	arm_state(l);

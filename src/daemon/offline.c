@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "gripd/candump.h"
 #include "logging.h"
 
 /* Stream buffers of our own: stdio would malloc them on first use, which
@@ -83,14 +84,12 @@ static int write_out(struct daemon *d, FILE *out, const struct service_out *o, u
 	}
 
 	for (i = 0; i < o->n; i++) {
-		struct candump_frame fr = o->frames[i];
+		struct candump_line l;
+		int r = candump_line_set(&l, &o->frames[i], ifname);
 
-		fr.ts_us = ts_us;
-		fr.sec_digits = sec_digits;
-		fr.dir = '\0';
-		memcpy(fr.ifname, ifname, strnlen(ifname, sizeof(fr.ifname) - 1));
-		fr.ifname[strnlen(ifname, sizeof(fr.ifname) - 1)] = '\0';
-		if (candump_write(out, &fr) < 0) {
+		l.frame.time_us = ts_us;
+		l.sec_digits = sec_digits;
+		if (r < 0 || candump_write(out, &l) < 0) {
 			log_msg(LOG_ERR, "writing %s failed: %s",
 				strcmp(d->opt.output_path, "-") == 0 ? "standard output" : d->opt.output_path,
 				strerror(errno));
@@ -167,10 +166,12 @@ static void progress(const struct daemon *d, int64_t log_t, int64_t start_us, in
 static void summary(const struct daemon *d, const struct offline_tally *tl)
 {
 	double sets = tl->sets > 0 ? (double)tl->sets : 1.0;
+	struct daemon_service_totals t;
 
+	daemon_service_totals(d, &t);
 	log_msg(LOG_NOTICE, "%s: %" PRIu64 " frames in, %" PRIu64 " estimate sets out (%" PRIu64
 		" frames), %.1f %% valid, %.1f %% mu observable; %" PRIu64 " gaps, %" PRIu64
-		" jumps back in time", input_label(d), d->n.frames_in, tl->sets, d->n.frames_out,
+		" jumps back in time", input_label(d), d->n.frames_in, tl->sets, t.frames_out,
 		100.0 * (double)tl->sets_valid / sets, 100.0 * (double)tl->sets_mu_obs / sets, tl->gaps,
 		tl->backwards);
 }
@@ -228,8 +229,8 @@ int offline_run(struct daemon *d, FILE *in, FILE *out)
 	static struct candump_reader rd;
 	static struct service_out o;
 	struct offline_tally tl;
-	struct candump_frame f;
-	struct candump_error err;
+	struct candump_line l;
+	struct diag err;
 	uint8_t sec_digits = 0;
 	int64_t prev_t = INT64_MIN, start_us = 0, shown_us = 0;
 	bool tty = isatty(STDERR_FILENO) == 1;
@@ -238,7 +239,7 @@ int offline_run(struct daemon *d, FILE *in, FILE *out)
 	memset(&tl, 0, sizeof(tl));
 	setvbuf(in, in_buf, _IOFBF, sizeof(in_buf));
 	setvbuf(out, out_buf, _IOFBF, sizeof(out_buf));
-	candump_reader_init(&rd, in);
+	candump_reader_init(&rd, in, input_label(d));
 	catch_signals();
 	if (tty) {
 		start_us = wall_us();
@@ -289,8 +290,7 @@ int offline_run(struct daemon *d, FILE *in, FILE *out)
 				rd.line, strerror(-r));
 			return GRIPD_EXIT_RUNTIME;
 		}
-		memset(&err, 0, sizeof(err));
-		r = candump_parse(line, len, &f, &err);
+		r = candump_parse(line, len, &l, &err);
 		if (r == CANDUMP_SKIP) {
 			d->n.skipped_lines++;
 			continue;
@@ -300,27 +300,27 @@ int offline_run(struct daemon *d, FILE *in, FILE *out)
 			log_bad_line(d, rd.line, err.column, err.msg);
 			continue;
 		}
-		if (f.ts_us > (uint64_t)INT64_MAX) {
+		if (l.frame.time_us > (uint64_t)INT64_MAX) {
 			d->n.bad_lines++;
 			log_bad_line(d, rd.line, 2, "timestamp out of range");
 			continue;
 		}
-		t = (int64_t)f.ts_us;
-		sec_digits = f.sec_digits;
+		t = (int64_t)l.frame.time_us;
+		sec_digits = l.sec_digits;
 
 		if (run_deadlines(d, out, &o, prev_t, t, rd.line, sec_digits, &tl) != 0)
 			return GRIPD_EXIT_RUNTIME;
 		before = daemon_current(d)->service.now_us;
 		back = service_counters(&daemon_current(d)->service)->clock_backwards;
 		d->input_line = rd.line;
-		daemon_feed(d, &f, t, &o);
+		daemon_feed(d, &l.frame, t, &o);
 		d->input_line = 0;
 		if (service_counters(&daemon_current(d)->service)->clock_backwards != back) {
 			tl.backwards++;
 			log_backwards(d, &tl, rd.line, before, t);
 		}
 		prev_t = t;
-		if (write_out(d, out, &o, f.ts_us, sec_digits, &tl) < 0)
+		if (write_out(d, out, &o, l.frame.time_us, sec_digits, &tl) < 0)
 			return GRIPD_EXIT_RUNTIME;
 	}
 

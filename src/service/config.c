@@ -91,14 +91,6 @@ static const struct estimate_info estimate_info[CONFIG_EST_X_MAX] = {
 	[CONFIG_EST_INCONSISTENT] = { "ModelInconsistent", CONFIG_Q_NONE },
 };
 
-static const char *const e2e_names[CONFIG_E2E_X_MAX] = {
-	[CONFIG_E2E_NONE] = "none",
-	[CONFIG_E2E_PROFILE1] = "profile1",
-	[CONFIG_E2E_PROFILE2] = "profile2",
-	[CONFIG_E2E_PROFILE5] = "profile5",
-	[CONFIG_E2E_TOYOTA] = "toyota",
-};
-
 const char *config_input_name(enum config_input in)
 {
 	return in >= 0 && in < CONFIG_IN_X_MAX ? input_info[in].name : "(invalid)";
@@ -107,11 +99,6 @@ const char *config_input_name(enum config_input in)
 const char *config_estimate_name(enum config_estimate e)
 {
 	return e >= 0 && e < CONFIG_EST_X_MAX ? estimate_info[e].key : "(invalid)";
-}
-
-const char *config_e2e_name(enum config_e2e e)
-{
-	return e >= 0 && e < CONFIG_E2E_X_MAX ? e2e_names[e] : "(invalid)";
 }
 
 enum config_quantity config_input_quantity(enum config_input in)
@@ -418,22 +405,21 @@ static int opt_bool(struct reader *r, const char *sec, const char *key, bool *re
 	return k == -ENOENT ? 0 : k;
 }
 
-static int get_e2e(struct reader *r, const char *sec, bool output, enum config_e2e *ret)
+static int get_e2e(struct reader *r, const char *sec, bool output, enum e2e_profile *ret)
 {
 	const struct ini_entry *e = ini_get(r->ini, sec, "E2E");
-	int i;
+	enum e2e_profile p;
 
 	if (!e)
 		return 0;
-	for (i = 0; i < CONFIG_E2E_X_MAX; i++) {
-		if (strcasecmp(e->value, e2e_names[i]) == 0) {
-			if (output && i != CONFIG_E2E_NONE && i != CONFIG_E2E_PROFILE2)
-				return ini_entry_error(r->ini, e, r->err,
-						       "estimate frames are sent with none or profile2, not '%s'",
-						       e->value);
-			*ret = (enum config_e2e)i;
-			return 0;
-		}
+	p = e2e_profile_from_name(e->value);
+	if (p != E2E_PROFILE_INVALID) {
+		if (output && p != E2E_PROFILE_NONE && p != E2E_PROFILE_2)
+			return ini_entry_error(r->ini, e, r->err,
+					       "estimate frames are sent with none or profile2, not '%s'",
+					       e->value);
+		*ret = p;
+		return 0;
 	}
 	return ini_entry_error(r->ini, e, r->err,
 			       "expected none, profile1, profile2, profile5 or toyota, got '%s'",
@@ -576,7 +562,7 @@ static int read_layout(struct reader *r, const char *sec, struct config_message 
 
 	e = ini_get(r->ini, sec, "DataIDMode");
 	if (e) {
-		if (m->e2e != CONFIG_E2E_PROFILE1)
+		if (m->e2e != E2E_PROFILE_1)
 			return ini_entry_error(r->ini, e, r->err, "DataIDMode= is for E2E=profile1 only");
 		for (i = 0; i < E2E_P1_ID_X_MAX; i++)
 			if (strcasecmp(e->value, modes[i]) == 0)
@@ -588,7 +574,7 @@ static int read_layout(struct reader *r, const char *sec, struct config_message 
 	}
 	e = ini_get(r->ini, sec, "CRCOffset");
 	if (e) {
-		if (m->e2e != CONFIG_E2E_PROFILE1 && m->e2e != CONFIG_E2E_PROFILE5)
+		if (m->e2e != E2E_PROFILE_1 && m->e2e != E2E_PROFILE_5)
 			return ini_entry_error(r->ini, e, r->err,
 					       "CRCOffset= is for E2E=profile1 and profile5 only");
 		k = ini_get_uint(r->ini, sec, "CRCOffset", 0, 504, &v, r->err);
@@ -600,7 +586,7 @@ static int read_layout(struct reader *r, const char *sec, struct config_message 
 	}
 	e = ini_get(r->ini, sec, "CounterOffset");
 	if (e) {
-		if (m->e2e != CONFIG_E2E_PROFILE1)
+		if (m->e2e != E2E_PROFILE_1)
 			return ini_entry_error(r->ini, e, r->err,
 					       "CounterOffset= is for E2E=profile1 only");
 		k = ini_get_uint(r->ini, sec, "CounterOffset", 0, 508, &v, r->err);
@@ -612,7 +598,7 @@ static int read_layout(struct reader *r, const char *sec, struct config_message 
 	}
 	e = ini_get(r->ini, sec, "DataIDNibbleOffset");
 	if (e) {
-		if (m->e2e != CONFIG_E2E_PROFILE1 || m->p1_id_mode != E2E_P1_ID_NIBBLE)
+		if (m->e2e != E2E_PROFILE_1 || m->p1_id_mode != E2E_P1_ID_NIBBLE)
 			return ini_entry_error(r->ini, e, r->err,
 					       "DataIDNibbleOffset= is for E2E=profile1 with DataIDMode=nibble only");
 		k = ini_get_uint(r->ini, sec, "DataIDNibbleOffset", 0, 508, &v, r->err);
@@ -649,16 +635,16 @@ static int read_message(struct reader *r, const struct ini_section *s, struct co
 	k = get_e2e(r, sec, false, &m->e2e);
 	if (k < 0)
 		return k;
-	m->counter_check = m->e2e == CONFIG_E2E_PROFILE1 || m->e2e == CONFIG_E2E_PROFILE2 ||
-			   m->e2e == CONFIG_E2E_PROFILE5;
+	m->counter_check = m->e2e == E2E_PROFILE_1 || m->e2e == E2E_PROFILE_2 ||
+			   m->e2e == E2E_PROFILE_5;
 
 	e = ini_get(r->ini, sec, "DataID");
 	if (e) {
-		unsigned long max = m->e2e == CONFIG_E2E_PROFILE2 ? 0xFFu : 0xFFFFu;
+		unsigned long max = m->e2e == E2E_PROFILE_2 ? 0xFFu : 0xFFFFu;
 
-		if (m->e2e == CONFIG_E2E_NONE || m->e2e == CONFIG_E2E_TOYOTA)
+		if (m->e2e == E2E_PROFILE_NONE || m->e2e == E2E_PROFILE_TOYOTA)
 			return ini_entry_error(r->ini, e, r->err, "E2E=%s has no data ID",
-					       e2e_names[m->e2e]);
+					       e2e_profile_name(m->e2e));
 		k = ini_get_uint(r->ini, sec, "DataID", 0, max, &v, r->err);
 		if (k < 0)
 			return k;
@@ -670,7 +656,7 @@ static int read_message(struct reader *r, const struct ini_section *s, struct co
 		int64_t ids[CONFIG_DATA_ID_MAX];
 		int n = 0, i;
 
-		if (m->e2e != CONFIG_E2E_PROFILE2)
+		if (m->e2e != E2E_PROFILE_2)
 			return ini_entry_error(r->ini, e, r->err,
 					       "a data-ID table is for E2E=profile2 only");
 		if (ini_get(r->ini, sec, "DataID"))
@@ -685,12 +671,12 @@ static int read_message(struct reader *r, const struct ini_section *s, struct co
 		for (i = 0; i < n; i++)
 			m->data_ids[i] = (uint8_t)ids[i];
 	}
-	if ((m->e2e == CONFIG_E2E_PROFILE1 || m->e2e == CONFIG_E2E_PROFILE2 ||
-	     m->e2e == CONFIG_E2E_PROFILE5) &&
+	if ((m->e2e == E2E_PROFILE_1 || m->e2e == E2E_PROFILE_2 ||
+	     m->e2e == E2E_PROFILE_5) &&
 	    !ini_get(r->ini, sec, "DataID") && !ini_get(r->ini, sec, "DataIDs"))
 		return config_error_at(r->c, &m->where, r->err, "E2E=%s needs DataID=%s",
-				       e2e_names[m->e2e],
-				       m->e2e == CONFIG_E2E_PROFILE2 ? " or DataIDs=" : "");
+				       e2e_profile_name(m->e2e),
+				       m->e2e == E2E_PROFILE_2 ? " or DataIDs=" : "");
 
 	k = read_layout(r, sec, m);
 	if (k < 0)
@@ -701,9 +687,9 @@ static int read_message(struct reader *r, const struct ini_section *s, struct co
 		if (k < 0)
 			return k;
 		counter_set = true;
-		if (m->counter_check && (m->e2e == CONFIG_E2E_NONE || m->e2e == CONFIG_E2E_TOYOTA))
+		if (m->counter_check && (m->e2e == E2E_PROFILE_NONE || m->e2e == E2E_PROFILE_TOYOTA))
 			return ini_entry_error(r->ini, e, r->err, "E2E=%s has no alive counter",
-					       e2e_names[m->e2e]);
+					       e2e_profile_name(m->e2e));
 	}
 	(void)counter_set;
 	k = opt_uint(r, sec, "MaxCounterDelta", 1, 14, &v, &set);
@@ -851,7 +837,7 @@ static int read_output(struct reader *r, const struct ini_section *s, struct con
 		return config_error_at(r->c, &o->where, r->err,
 				       "'%s' is not a DBC message name (letters, digits, '_')", name);
 	snprintf(o->name, sizeof(o->name), "%s", name);
-	o->e2e = CONFIG_E2E_PROFILE2;
+	o->e2e = E2E_PROFILE_2;
 	k = get_e2e(r, sec, true, &o->e2e);
 	if (k < 0)
 		return k;
@@ -859,7 +845,7 @@ static int read_output(struct reader *r, const struct ini_section *s, struct con
 	if (k < 0)
 		return k;
 	if (o->data_id_set) {
-		if (o->e2e != CONFIG_E2E_PROFILE2)
+		if (o->e2e != E2E_PROFILE_2)
 			return ini_entry_error(r->ini, ini_get(r->ini, sec, "DataID"), r->err,
 					       "E2E=none has no data ID");
 		o->data_id = (uint8_t)v;

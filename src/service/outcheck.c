@@ -49,7 +49,7 @@ static int check_output(const struct service_output *o, const struct config_outp
 	int e, f, b;
 
 	memset(prot, 0, sizeof(prot));
-	if (o->e2e == CONFIG_E2E_PROFILE2 && len > P2_COUNTER_BYTE) {
+	if (o->e2e == E2E_PROFILE_2 && len > P2_COUNTER_BYTE) {
 		prot[P2_CRC_BYTE] = 0xFFu;
 		prot[P2_COUNTER_BYTE] = P2_COUNTER_MASK;
 	}

@@ -51,7 +51,7 @@ static int init_messages(struct service *s, const struct gripd_config *c, const 
 		if (k < 0)
 			return config_error_at(c, &cm->where, err,
 					       "E2E=%s does not fit message %s (%u bytes%s)",
-					       config_e2e_name(cm->e2e), cm->name, (unsigned)dm->length,
+					       e2e_profile_name(cm->e2e), cm->name, (unsigned)dm->length,
 					       dm->extended ? ", extended id" : "");
 		m->trigger = strcmp(cm->name, c->trigger) == 0;
 		if (m->trigger)
@@ -254,7 +254,7 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 		o->length = dm->length;
 		o->e2e = co->e2e;
 		o->data_id = co->data_id_set ? co->data_id : (uint8_t)(dm->id & 0xFFu);
-		if (o->e2e == CONFIG_E2E_PROFILE2) {
+		if (o->e2e == E2E_PROFILE_2) {
 			struct e2e_p2_config p;
 
 			e2e_p2_config_single(&p, o->data_id, o->length);
@@ -362,7 +362,6 @@ int service_init(struct service *s, const struct gripd_config *c, const struct d
 	k = monitors_init(s, c, err);
 	if (k < 0)
 		return k;
-	snprintf(s->if_output, sizeof(s->if_output), "%s", c->if_output);
 
 	/* The trigger's cycle: from the DBC, else its timeout over TimeoutCycles. */
 	trig = &s->msgs[s->trigger];
@@ -389,12 +388,13 @@ int service_init(struct service *s, const struct gripd_config *c, const struct d
 
 /* --- run time --------------------------------------------------------------------- */
 
-int service_find_msg(const struct service *s, const struct candump_frame *f)
+int service_find_msg(const struct service *s, const struct canframe *f)
 {
+	bool extended = (f->flags & CANFRAME_EXTENDED) != 0;
 	int i;
 
 	for (i = 0; i < s->n_msgs; i++)
-		if (s->msgs[i].sup.id == f->id && s->msgs[i].sup.extended == f->extended)
+		if (s->msgs[i].sup.id == f->id && s->msgs[i].sup.extended == extended)
 			return i;
 	return -1;
 }
@@ -508,16 +508,14 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 	observer_learned_get(&s->obs, &ret->learned);
 	for (i = 0; i < s->n_outputs && ret->n < SERVICE_OUT_MAX; i++) {
 		struct service_output *o = &s->outputs[i];
-		struct candump_frame *f = &ret->frames[ret->n];
+		struct canframe *f = &ret->frames[ret->n];
 
 		memset(f, 0, sizeof(*f));
 		ret->first_saturated[ret->n] = 0;
-		f->ts_us = t_us > 0 ? (uint64_t)t_us : 0u;
+		f->time_us = t_us > 0 ? (uint64_t)t_us : 0u;
 		f->id = o->id;
-		f->extended = o->extended;
-		f->fd = o->fd;
+		f->flags = (uint8_t)((o->extended ? CANFRAME_EXTENDED : 0u) | (o->fd ? CANFRAME_FD : 0u));
 		f->len = o->length;
-		snprintf(f->ifname, sizeof(f->ifname), "%s", s->if_output);
 		for (e = 0; e < CONFIG_EST_X_MAX; e++) {
 			double phys;
 			int k;
@@ -533,7 +531,7 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 			} else if (k < 0)
 				s->n.encode_failed++;
 		}
-		if (o->e2e == CONFIG_E2E_PROFILE2) {
+		if (o->e2e == E2E_PROFILE_2) {
 			struct e2e_p2_config p;
 
 			e2e_p2_config_single(&p, o->data_id, o->length);
@@ -782,37 +780,50 @@ static void clock_advance(struct service *s, int64_t t_us, bool frame)
 	s->now_us = t_us;
 }
 
-int service_on_frame(struct service *s, const struct candump_frame *f, int64_t t_us,
-		     struct service_out *ret)
+int service_on_frame(struct service *s, const struct canframe *f, int64_t t_us,
+		     struct service_out *ret, struct service_frame_result *ret_frame)
 {
+	struct service_frame_result res;
 	struct service_msg *m;
-	int mi, j;
+	int j;
 
 	out_clear(ret);
+	res.msg = -1;
+	res.bus_off = false;
+	res.verdict = SUPERVISE_INVALID;
+	res.n_channels = 0;
 	s->n.frames++;
-	mi = f->error ? -1 : service_find_msg(s, f);
-	clock_advance(s, t_us, mi >= 0);
-	if (f->error) {
+	if (!(f->flags & CANFRAME_ERROR))
+		res.msg = service_find_msg(s, f);
+	clock_advance(s, t_us, res.msg >= 0);
+	if (f->flags & CANFRAME_ERROR) {
 		s->n.error_frames++;
-		if (f->id & CAN_ERR_BUSOFF)
+		if (f->id & CAN_ERR_BUSOFF) {
 			on_bus_off(s);
-		return 0;
-	}
-	if (mi < 0) {
+			res.bus_off = true;
+		}
+	} else if (res.msg < 0) {
 		s->n.unknown_id++;
-		return 0;
+	} else {
+		m = &s->msgs[res.msg];
+		poll_all(s, t_us);
+		res.n_channels = m->n_channels;
+		res.verdict = supervise_frame(&m->sup, f, t_us);
+		for (j = 0; j < m->n_channels; j++) {
+			struct inputs_channel *ch = &s->channels[m->channels[j]];
+
+			if (res.verdict == SUPERVISE_OK) {
+				res.channel[j] = inputs_sample(ch, f->data, f->len, t_us);
+			} else {
+				res.channel[j] = INPUTS_INVALID;
+				inputs_interrupt(ch);
+			}
+		}
+		if (res.verdict == SUPERVISE_OK && m->trigger)
+			step(s, t_us, ret);
 	}
-	m = &s->msgs[mi];
-	poll_all(s, t_us);
-	if (supervise_frame(&m->sup, f, t_us) != SUPERVISE_OK) {
-		for (j = 0; j < m->n_channels; j++)
-			inputs_interrupt(&s->channels[m->channels[j]]);
-		return 0;
-	}
-	for (j = 0; j < m->n_channels; j++)
-		inputs_sample(&s->channels[m->channels[j]], f->data, f->len, t_us);
-	if (m->trigger)
-		step(s, t_us, ret);
+	if (ret_frame)
+		*ret_frame = res;
 	return ret->n;
 }
 

@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "gripd/candump.h"
+#include "gripd/canframe.h"
 #include "gripd/e2e.h"
 
 static const char *const verdict_names[SUPERVISE_X_MAX] = {
@@ -26,41 +26,38 @@ const char *supervise_verdict_name(enum supervise_verdict v)
 
 static int profile_build(struct supervise_msg *m, const struct config_message *cm)
 {
-	switch (m->e2e) {
-	case CONFIG_E2E_NONE:
-		return 0;
-	case CONFIG_E2E_PROFILE1:
-		m->p1.data_id = cm->data_id;
-		m->p1.id_mode = (enum e2e_p1_id_mode)cm->p1_id_mode;
-		m->p1.len = m->length;
-		m->p1.crc_offset_bits = cm->crc_offset_bits;
-		m->p1.counter_offset_bits = cm->counter_offset_bits;
-		m->p1.id_nibble_offset_bits = cm->id_nibble_offset_bits;
-		return e2e_p1_validate(&m->p1);
-	case CONFIG_E2E_PROFILE2:
-		memcpy(m->p2.data_ids, cm->data_ids, sizeof(m->p2.data_ids));
-		m->p2.len = m->length;
-		return e2e_p2_validate(&m->p2);
-	case CONFIG_E2E_PROFILE5:
-		m->p5.data_id = cm->data_id;
-		m->p5.len = m->length;
-		m->p5.offset_bits = cm->crc_offset_bits;
-		return e2e_p5_validate(&m->p5);
-	case CONFIG_E2E_TOYOTA:
-		return !m->extended && m->length >= 1 && m->length <= 8 ? 0 : -EINVAL;
+	struct e2e_protection *p = &m->e2e;
+
+	memset(p, 0, sizeof(*p));
+	p->profile = cm->e2e;
+	switch (p->profile) {
+	case E2E_PROFILE_NONE:
+		break;
+	case E2E_PROFILE_1:
+		p->p1.data_id = cm->data_id;
+		p->p1.id_mode = (enum e2e_p1_id_mode)cm->p1_id_mode;
+		p->p1.len = m->length;
+		p->p1.crc_offset_bits = cm->crc_offset_bits;
+		p->p1.counter_offset_bits = cm->counter_offset_bits;
+		p->p1.id_nibble_offset_bits = cm->id_nibble_offset_bits;
+		break;
+	case E2E_PROFILE_2:
+		memcpy(p->p2.data_ids, cm->data_ids, sizeof(p->p2.data_ids));
+		p->p2.len = m->length;
+		break;
+	case E2E_PROFILE_5:
+		p->p5.data_id = cm->data_id;
+		p->p5.len = m->length;
+		p->p5.offset_bits = cm->crc_offset_bits;
+		break;
+	case E2E_PROFILE_TOYOTA:
+		if (m->extended || m->length < 1 || m->length > 8)
+			return -EINVAL;
+		break;
 	default:
 		return -EINVAL;
 	}
-}
-
-static uint16_t counter_modulus(enum config_e2e e)
-{
-	switch (e) {
-	case CONFIG_E2E_PROFILE1: return E2E_P1_COUNTER_MOD;
-	case CONFIG_E2E_PROFILE2: return E2E_P2_COUNTER_MOD;
-	case CONFIG_E2E_PROFILE5: return E2E_P5_COUNTER_MOD;
-	default: return 0;
-	}
+	return e2e_protection_validate(p);
 }
 
 int supervise_init(struct supervise_msg *m, const struct config_message *cm, uint32_t id,
@@ -76,7 +73,6 @@ int supervise_init(struct supervise_msg *m, const struct config_message *cm, uin
 	m->extended = extended;
 	m->fd = fd;
 	m->length = length;
-	m->e2e = cm->e2e;
 	m->counter_check = cm->counter_check;
 	m->max_counter_delta = cm->max_counter_delta;
 	m->timeout_us = timeout_us;
@@ -85,7 +81,7 @@ int supervise_init(struct supervise_msg *m, const struct config_message *cm, uin
 	if (profile_build(m, cm) < 0)
 		return -EINVAL;
 	if (m->counter_check) {
-		ac.modulus = counter_modulus(m->e2e);
+		ac.modulus = (uint16_t)e2e_profile_counter_modulus(m->e2e.profile);
 		ac.max_delta = m->max_counter_delta;
 		ac.recover_frames = 0;
 		if (ac.modulus == 0 || ac.max_delta >= ac.modulus ||
@@ -93,25 +89,6 @@ int supervise_init(struct supervise_msg *m, const struct config_message *cm, uin
 			return -EINVAL;
 	}
 	return 0;
-}
-
-/* CRC check; *ret_counter gets the frame's counter for the profiles that have one. */
-static enum e2e_status check_crc(const struct supervise_msg *m, const uint8_t *data, size_t len,
-				 uint8_t *ret_counter)
-{
-	switch (m->e2e) {
-	case CONFIG_E2E_PROFILE1:
-		return e2e_p1_check(&m->p1, data, len, ret_counter);
-	case CONFIG_E2E_PROFILE2:
-		return e2e_p2_check(&m->p2, data, len, ret_counter);
-	case CONFIG_E2E_PROFILE5:
-		return e2e_p5_check(&m->p5, data, len, ret_counter);
-	case CONFIG_E2E_TOYOTA:
-		return e2e_toyota_check((uint16_t)m->id, data, len);
-	case CONFIG_E2E_NONE:
-	default:
-		return E2E_OK;
-	}
 }
 
 static enum supervise_verdict reject(struct supervise_msg *m, enum supervise_verdict v)
@@ -130,22 +107,23 @@ static enum supervise_verdict reject(struct supervise_msg *m, enum supervise_ver
 	return v;
 }
 
-enum supervise_verdict supervise_frame(struct supervise_msg *m, const struct candump_frame *f,
+enum supervise_verdict supervise_frame(struct supervise_msg *m, const struct canframe *f,
 				       int64_t t_us)
 {
+	bool fd = (f->flags & CANFRAME_FD) != 0;
 	uint8_t counter = 0;
 	enum e2e_status es;
 
 	m->n.frames++;
-	if (f->remote || f->error || f->fd != m->fd)
+	if ((f->flags & (CANFRAME_REMOTE | CANFRAME_ERROR)) || fd != m->fd)
 		return reject(m, SUPERVISE_KIND);
-	if (!f->fd && (f->len8_dlc > 8 || f->len > CANDUMP_CLASSIC_MAX))
+	if (!fd && (f->len8_dlc > 8 || f->len > CANFRAME_CLASSIC_MAX))
 		return reject(m, SUPERVISE_BAD_DLC);
 	if (f->len < m->length)
 		return reject(m, SUPERVISE_SHORT);
 	if (f->len > m->length)
 		return reject(m, SUPERVISE_LONG);
-	es = check_crc(m, f->data, f->len, &counter);
+	es = e2e_check(&m->e2e, m->id, f->data, f->len, &counter);
 	if (es != E2E_OK) {
 		/* E2E_BAD_COUNTER (15 in profile 1) is a counter fault. */
 		if (es == E2E_BAD_COUNTER)

@@ -24,9 +24,9 @@
 static struct gripd_config cfg;
 static struct service svc;
 
-static void feed(const struct candump_frame *f, struct service_out *out)
+static void feed(const struct canframe *f, struct service_out *out)
 {
-	service_on_frame(&svc, f, (int64_t)f->ts_us, out);
+	service_on_frame(&svc, f, (int64_t)f->time_us, out, NULL);
 }
 
 static void test_no_heap_in_the_loop(void **state)
@@ -36,7 +36,7 @@ static void test_no_heap_in_the_loop(void **state)
 	struct dbc_error derr;
 	struct ini_error err;
 	struct esp e = { .t_us = 1000000 };
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	struct alloc_counts n;
 	unsigned long start_up;

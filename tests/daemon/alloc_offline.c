@@ -132,6 +132,7 @@ static void disarm(void)
 
 static struct daemon_slot slot_a, slot_b;
 static struct daemon d;
+static struct daemon_service_totals totals;
 
 int main(int argc, char **argv)
 {
@@ -199,16 +200,17 @@ int main(int argc, char **argv)
 	daemon_close_dumps(&d);
 	fclose(in);
 	fclose(out);
+	daemon_service_totals(&d, &totals);
 	printf("alloc_offline: %s: %lu lines, %lu frames in, %lu frames out, %lu bad lines, "
 	       "%lu rejected; allocations after start-up: %lu, frees: %lu\n",
 	       ALLOC_MODE, (unsigned long)d.n.lines, (unsigned long)d.n.frames_in,
-	       (unsigned long)d.n.frames_out, (unsigned long)d.n.bad_lines,
+	       (unsigned long)totals.frames_out, (unsigned long)d.n.bad_lines,
 	       (unsigned long)d.n.rejected, before, (unsigned long)frees);
 	if (rc != GRIPD_EXIT_OK) {
 		printf("alloc_offline: FAIL: offline loop returned %d\n", rc);
 		return 1;
 	}
-	if (d.n.frames_out == 0 || (expect_bad && d.n.bad_lines == 0)) {
+	if (totals.frames_out == 0 || (expect_bad && d.n.bad_lines == 0)) {
 		printf("alloc_offline: FAIL: the log did not exercise estimates and bad lines\n");
 		return 1;
 	}

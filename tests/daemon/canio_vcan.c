@@ -35,14 +35,14 @@ static int64_t mono_us(void)
 	return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
-static struct candump_frame frame(uint32_t id, bool ext, uint8_t len, uint8_t seed)
+static struct canframe frame(uint32_t id, bool ext, uint8_t len, uint8_t seed)
 {
-	struct candump_frame f;
+	struct canframe f;
 	uint8_t i;
 
 	memset(&f, 0, sizeof(f));
 	f.id = id;
-	f.extended = ext;
+	f.flags = ext ? CANFRAME_EXTENDED : 0u;
 	f.len = len;
 	for (i = 0; i < len; i++)
 		f.data[i] = (uint8_t)(seed + 17 * i);
@@ -74,7 +74,7 @@ int main(int argc, char **argv)
 	struct canio rx, tx;
 	struct canio_id ids[2] = { { 0x0B1, false }, { 0x0B1, true } };
 	struct canio_options opt = { false, true };
-	struct candump_frame f;
+	struct canframe f;
 	int r, n, i, raw;
 	int64_t t0;
 
@@ -113,16 +113,15 @@ int main(int argc, char **argv)
 	n = drain(&rx, got, 64);
 	CHECK(n == 3, "%d frames through the filter, expected 3", n);
 	if (n == 3) {
-		struct candump_frame w0 = frame(0x0B1, false, 8, 1), w1 = frame(0x0B1, true, 3, 3),
+		struct canframe w0 = frame(0x0B1, false, 8, 1), w1 = frame(0x0B1, true, 3, 3),
 				     w2 = frame(0x0B1, false, 8, 6);
 
-		CHECK(got[0].frame.id == 0x0B1 && !got[0].frame.extended && got[0].frame.len == 8 &&
+		CHECK(got[0].frame.id == 0x0B1 && !(got[0].frame.flags & CANFRAME_EXTENDED) && got[0].frame.len == 8 &&
 			      memcmp(got[0].frame.data, w0.data, 8) == 0, "first frame not 0B1#... as sent");
-		CHECK(got[1].frame.id == 0x0B1 && got[1].frame.extended && got[1].frame.len == 3 &&
+		CHECK(got[1].frame.id == 0x0B1 && (got[1].frame.flags & CANFRAME_EXTENDED) && got[1].frame.len == 3 &&
 			      memcmp(got[1].frame.data, w1.data, 3) == 0, "second frame not 000000B1#... as sent");
-		CHECK(got[2].frame.id == 0x0B1 && !got[2].frame.remote &&
+		CHECK(got[2].frame.id == 0x0B1 && !(got[2].frame.flags & CANFRAME_REMOTE) &&
 			      memcmp(got[2].frame.data, w2.data, 8) == 0, "third frame not the last 0B1");
-		CHECK(strcmp(got[0].frame.ifname, ifname) == 0, "interface name %s", got[0].frame.ifname);
 	}
 	for (i = 0; i < n; i++) {
 		CHECK(got[i].kernel_time, "frame %d without a kernel timestamp", i);

@@ -35,17 +35,17 @@ struct cycle {
 /* One cycle, the wheel speeds left out when !with_ws. */
 static void cycle_of(struct esp *e, bool with_ws, struct cycle *ret)
 {
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 
 	if (with_ws) {
 		make_ws(e, &f);
-		service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
+		service_on_frame(&svc, &f, (int64_t)f.time_us, &out, NULL);
 	}
 	make_str(e, &f);
-	service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
+	service_on_frame(&svc, &f, (int64_t)f.time_us, &out, NULL);
 	make_dyn(e, &f);
-	ret->n_out = service_on_frame(&svc, &f, (int64_t)f.ts_us, &out);
+	ret->n_out = service_on_frame(&svc, &f, (int64_t)f.time_us, &out, NULL);
 	ret->status = out.status;
 	e->t_us += CYCLE_US;
 }
@@ -189,7 +189,7 @@ static void test_deadlines_advance_across_gap(void **state)
 static void back_after_timeout(int64_t back_us)
 {
 	struct esp e;
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	struct cycle c;
 	int64_t t_late, t_back;
@@ -204,7 +204,7 @@ static void back_after_timeout(int64_t back_us)
 	t_back = t_late - back_us;
 	e.t_us = t_back;
 	make_ws(&e, &f);
-	service_on_frame(&svc, &f, t_back, &out);
+	service_on_frame(&svc, &f, t_back, &out, NULL);
 	assert_int_equal(svc.n.clock_backwards, 1);
 	n = timers_until(t_back + SECOND_US, 1000);
 	assert_true(n >= 1);
@@ -316,11 +316,11 @@ static void test_supervise_latch_holds(void **state)
 {
 	struct supervise_msg m;
 	struct config_message cm;
-	struct candump_frame f;
+	struct canframe f;
 
 	(void)state;
 	memset(&cm, 0, sizeof(cm));
-	cm.e2e = CONFIG_E2E_NONE;
+	cm.e2e = E2E_PROFILE_NONE;
 	assert_int_equal(supervise_init(&m, &cm, 0x123, false, false, 8, 100000, 3), 0);
 	memset(&f, 0, sizeof(f));
 	f.id = 0x123;

@@ -26,6 +26,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "gripd/candump.h"
 #include "gripd/canio.h"
 
 #define MAX_FRAMES 20000
@@ -153,7 +154,10 @@ int main(int argc, char **argv)
 			struct canio_rx rx;
 
 			while (canio_recv(&can, &rx) == 0) {
-				candump_write(out, &rx.frame);
+				struct candump_line l;
+
+				if (candump_line_set(&l, &rx.frame, can.ifname) == 0)
+					candump_write(out, &l);
 				if (rx.frame.id == 0x0B1) {
 					n_trigger++;
 					last_trigger = rx.t_mono_us;

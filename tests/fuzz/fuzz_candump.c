@@ -9,48 +9,51 @@
 #include "fuzz.h"
 #include "gripd/candump.h"
 
-static void check_same(const struct candump_frame *a, const struct candump_frame *b, const char *text)
+static void check_same(const struct candump_line *la, const struct candump_line *lb, const char *text)
 {
-	FUZZ_CHECK(a->ts_us == b->ts_us && a->id == b->id && a->len == b->len && a->len8_dlc == b->len8_dlc &&
-		   a->fd_flags == b->fd_flags && a->sec_digits == b->sec_digits && a->extended == b->extended &&
-		   a->fd == b->fd && a->remote == b->remote && a->error == b->error && a->dir == b->dir &&
-		   strcmp(a->ifname, b->ifname) == 0,
+	const struct canframe *a = &la->frame, *b = &lb->frame;
+
+	FUZZ_CHECK(a->time_us == b->time_us && a->id == b->id && a->len == b->len &&
+		   a->len8_dlc == b->len8_dlc && a->flags == b->flags &&
+		   la->fd_flags_other == lb->fd_flags_other && la->sec_digits == lb->sec_digits &&
+		   la->dir == lb->dir && strcmp(la->ifname, lb->ifname) == 0,
 		   "'%s' parses to another frame than the one formatted", text);
-	if (!a->remote)
+	if (!(a->flags & CANFRAME_REMOTE))
 		FUZZ_CHECK(memcmp(a->data, b->data, a->len) == 0, "'%s': payload differs after the round trip", text);
 }
 
 /* format -> parse -> format of a frame the parser accepted */
-static void round_trip(const struct candump_frame *f)
+static void round_trip(const struct candump_line *l)
 {
+	const struct canframe *f = &l->frame;
 	char text[CANDUMP_TEXT_MAX], again[CANDUMP_TEXT_MAX];
-	struct candump_frame back;
-	struct candump_error err;
+	struct candump_line back;
+	struct diag err;
 	int n, n2, r;
 
-	FUZZ_CHECK(f->len <= CANDUMP_DATA_MAX, "a frame of %u bytes", f->len);
-	FUZZ_CHECK(!f->fd || candump_fd_len_valid(f->len), "an FD frame of %u bytes", f->len);
-	FUZZ_CHECK(f->fd || f->len <= CANDUMP_CLASSIC_MAX, "a classic frame of %u bytes", f->len);
-	n = candump_format(f, text, sizeof(text));
+	FUZZ_CHECK(f->len <= CANFRAME_DATA_MAX, "a frame of %u bytes", f->len);
+	FUZZ_CHECK(!(f->flags & CANFRAME_FD) || canframe_fd_len_valid(f->len), "an FD frame of %u bytes", f->len);
+	FUZZ_CHECK((f->flags & CANFRAME_FD) || f->len <= CANFRAME_CLASSIC_MAX, "a classic frame of %u bytes", f->len);
+	n = candump_format(l, text, sizeof(text));
 	FUZZ_CHECK(n > 0 && (size_t)n < sizeof(text), "a frame the parser accepted does not format (%d)", n);
 	FUZZ_CHECK(strlen(text) == (size_t)n, "candump_format returned %d for %zu characters", n, strlen(text));
 	memset(&back, 0xA5, sizeof(back));
 	r = candump_parse(text, (size_t)n, &back, &err);
 	FUZZ_CHECK(r == 0, "the formatted line '%s' does not parse: %d col %u %s", text, r, err.column, err.msg);
 #ifdef GRIPD_FUZZ_TWIN
-	back.ts_us++; /* the twin: a parser off by a microsecond must be caught */
+	back.frame.time_us++; /* the twin: a parser off by a microsecond must be caught */
 #endif
-	check_same(f, &back, text);
+	check_same(l, &back, text);
 	n2 = candump_format(&back, again, sizeof(again));
 	FUZZ_CHECK(n2 == n && memcmp(text, again, (size_t)n) == 0, "'%s' formats back as '%s'", text, again);
 	/* too small a buffer is refused, not overrun */
-	FUZZ_CHECK(candump_format(f, again, (size_t)n) == -ENOSPC, "a buffer of %d bytes for '%s' not refused", n, text);
+	FUZZ_CHECK(candump_format(l, again, (size_t)n) == -ENOSPC, "a buffer of %d bytes for '%s' not refused", n, text);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	struct candump_frame f;
-	struct candump_error err;
+	struct candump_line f;
+	struct diag err;
 	struct candump_reader rd;
 	uint64_t frames = 0, errors = 0;
 	FILE *fp;
@@ -71,7 +74,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		return 0;
 	fp = fmemopen((void *)(uintptr_t)data, size, "r");
 	FUZZ_CHECK(fp != NULL, "fmemopen failed");
-	candump_reader_init(&rd, fp);
+	candump_reader_init(&rd, fp, "<fuzz input>");
 	for (;;) {
 		uint64_t before = rd.line;
 

@@ -101,7 +101,7 @@ static void check_out(const struct service_out *out, int n, const char *call)
 
 	for (int i = 0; i < n; i++) {
 		const struct service_output *o = &svc.outputs[i];
-		const struct candump_frame *f = &out->frames[i];
+		const struct canframe *f = &out->frames[i];
 		int valid = (out->status & SERVICE_STATUS_VALID) != 0;
 
 		FUZZ_CHECK(f->id == o->id && f->len == o->length, "%s: frame %d is not output %s", call, i, o->name);
@@ -146,19 +146,14 @@ static void check_out(const struct service_out *out, int n, const char *call)
 }
 
 /* Protect a payload as its message's profile says, with the next counter. */
-static void protect(int mi, struct candump_frame *f)
+static void protect(int mi, struct canframe *f)
 {
 	const struct supervise_msg *m = &svc.msgs[mi].sup;
 	struct e2e_protection p;
 
-	memset(&p, 0, sizeof(p));
-	switch (m->e2e) {
-	case CONFIG_E2E_PROFILE1: p.profile = E2E_PROFILE_1; p.p1 = m->p1; break;
-	case CONFIG_E2E_PROFILE2: p.profile = E2E_PROFILE_2; p.p2 = m->p2; break;
-	case CONFIG_E2E_PROFILE5: p.profile = E2E_PROFILE_5; p.p5 = m->p5; break;
-	case CONFIG_E2E_TOYOTA: p.profile = E2E_PROFILE_TOYOTA; break;
-	default: return;
-	}
+	p = m->e2e;
+	if (p.profile == E2E_PROFILE_NONE)
+		return;
 	(void)e2e_protect(&p, f->id, f->data, f->len, counters[mi]);
 	counters[mi] = (uint8_t)(counters[mi] + 1u);
 	if (p.profile == E2E_PROFILE_1 || p.profile == E2E_PROFILE_2)
@@ -216,7 +211,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		}
 
 		unsigned flags = fuzz_take(&rd);
-		struct candump_frame f;
+		struct canframe f;
 		int mi = -1;
 
 		switch (flags & 3u) {
@@ -229,23 +224,24 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		if (flags & 8u) {
 			uint32_t id = fuzz_take_u32(&rd);
 
-			f.extended = (id & 0x80000000u) != 0;
-			f.error = (id & CANDUMP_ERR_FLAG) != 0;
-			f.id = id & (f.extended || f.error ? CANDUMP_EFF_MAX : CANDUMP_SFF_MAX);
-			if (f.error)
-				f.extended = true;
+			if (id & 0x80000000u)
+				f.flags |= CANFRAME_EXTENDED;
+			if (id & 0x20000000u) /* CAN_ERR_FLAG */
+				f.flags |= CANFRAME_ERROR | CANFRAME_EXTENDED;
+			f.id = id & (f.flags ? CANFRAME_EFF_MAX : CANFRAME_SFF_MAX);
 		} else {
 			mi = (int)(op % (unsigned)svc.n_msgs);
 			f.id = svc.msgs[mi].sup.id;
-			f.extended = svc.msgs[mi].sup.extended;
+			if (svc.msgs[mi].sup.extended)
+				f.flags |= CANFRAME_EXTENDED;
 		}
 		unsigned len = fuzz_take(&rd);
-		f.fd = (len & 0x80u) != 0;
+		if (len & 0x80u)
+			f.flags |= CANFRAME_FD;
 		f.len = (uint8_t)((len & 0x7Fu) > 64u ? 64u : (len & 0x7Fu));
 		for (unsigned i = 0; i < f.len; i++)
 			f.data[i] = (uint8_t)fuzz_take(&rd);
-		f.ts_us = t > 0 ? (uint64_t)t : 0u;
-		snprintf(f.ifname, sizeof(f.ifname), "can0");
+		f.time_us = t > 0 ? (uint64_t)t : 0u;
 		if (flags & 4u) {
 			if (mi < 0)
 				mi = service_find_msg(&svc, &f);
@@ -254,7 +250,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		}
 		run_due_timers(t);
 		memset(&out, 0xFF, sizeof(out));
-		n = service_on_frame(&svc, &f, t, &out);
+		n = service_on_frame(&svc, &f, t, &out, NULL);
 		frames++;
 		check_out(&out, n, "service_on_frame");
 	}

@@ -43,17 +43,18 @@ static int open_socket(const char *ifname)
 
 /* to_can: the log's frame as the kernel's struct; -EINVAL for CAN FD (the
  * bench is classic CAN). */
-static int to_can(const struct candump_frame *f, struct can_frame *cf)
+static int to_can(const struct canframe *f, struct can_frame *cf)
 {
-	if (f->fd || f->len > CAN_MAX_DLEN)
+	if ((f->flags & CANFRAME_FD) || f->len > CAN_MAX_DLEN)
 		return -EINVAL;
 	memset(cf, 0, sizeof(*cf));
-	if (f->error)
+	if (f->flags & CANFRAME_ERROR)
 		cf->can_id = CAN_ERR_FLAG | (f->id & CAN_ERR_MASK);
 	else
-		cf->can_id = f->id | (f->extended ? CAN_EFF_FLAG : 0u) | (f->remote ? CAN_RTR_FLAG : 0u);
+		cf->can_id = f->id | ((f->flags & CANFRAME_EXTENDED) ? CAN_EFF_FLAG : 0u) |
+			     ((f->flags & CANFRAME_REMOTE) ? CAN_RTR_FLAG : 0u);
 	cf->len = f->len;
-	if (!f->remote)
+	if (!(f->flags & CANFRAME_REMOTE))
 		memcpy(cf->data, f->data, f->len);
 	return 0;
 }
@@ -70,8 +71,9 @@ int main(int argc, char **argv)
 {
 	const char *ifname = "vcan0";
 	struct candump_reader rd;
-	struct candump_frame f;
-	struct candump_error err;
+	struct candump_line l;
+	const struct canframe *f = &l.frame;
+	struct diag err;
 	struct timespec start;
 	uint64_t first_us = 0, sent = 0, errors_sent = 0;
 	int c, fd, r, started = 0;
@@ -100,28 +102,28 @@ int main(int argc, char **argv)
 	fd = open_socket(ifname);
 	if (fd < 0)
 		return 2;
-	candump_reader_init(&rd, in);
-	while ((r = candump_read_frame(&rd, &f, &err)) == 1) {
+	candump_reader_init(&rd, in, argv[optind]);
+	while ((r = candump_read_frame(&rd, &l, &err)) == 1) {
 		struct can_frame cf;
 		struct timespec due;
 
-		if (to_can(&f, &cf) < 0) {
+		if (to_can(f, &cf) < 0) {
 			fprintf(stderr, "hil_player: %s:%" PRIu64 ": a CAN FD frame: the bench plays classic CAN only\n",
 				argv[optind], rd.line);
 			return 2;
 		}
 		if (!started) {
 			clock_gettime(CLOCK_MONOTONIC, &start);
-			first_us = f.ts_us;
+			first_us = f->time_us;
 			started = 1;
 		}
-		if (f.ts_us < first_us) {
+		if (f->time_us < first_us) {
 			fprintf(stderr, "hil_player: %s:%" PRIu64 ": time stamp before the first frame's\n",
 				argv[optind], rd.line);
 			return 2;
 		}
 		due = start;
-		add_us(&due, f.ts_us - first_us);
+		add_us(&due, f->time_us - first_us);
 		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &due, NULL) == EINTR)
 			;
 		if (write(fd, &cf, sizeof(cf)) != (ssize_t)sizeof(cf)) {
@@ -130,12 +132,14 @@ int main(int argc, char **argv)
 			return 1;
 		}
 		sent++;
-		if (f.error)
+		if (f->flags & CANFRAME_ERROR)
 			errors_sent++;
 	}
 	if (r < 0) {
-		fprintf(stderr, "hil_player: %s:%" PRIu64 ":%" PRIu32 ": %s\n", argv[optind], err.line, err.column,
-			err.msg);
+		char text[DIAG_FILE_MAX + DIAG_MSG_MAX];
+
+		diag_format(&err, text, sizeof(text));
+		fprintf(stderr, "hil_player: %s\n", text);
 		return 2;
 	}
 	fclose(in);

@@ -94,8 +94,8 @@ static void test_vw_vectors(void **state)
 	start("vw-mqb.conf", "vw_mqb/vw_mqb.dbc");
 	esp02 = msg_index("ESP_02");
 	lwi01 = msg_index("LWI_01");
-	assert_int_equal(svc.msgs[esp02].sup.e2e, CONFIG_E2E_PROFILE2);
-	assert_int_equal(svc.msgs[msg_index("ESP_19")].sup.e2e, CONFIG_E2E_NONE);
+	assert_int_equal(svc.msgs[esp02].sup.e2e.profile, E2E_PROFILE_2);
+	assert_int_equal(svc.msgs[msg_index("ESP_19")].sup.e2e.profile, E2E_PROFILE_NONE);
 	assert_true(svc.watch_ids[esp02] == 0x101);
 
 	snprintf(path, sizeof(path), "%s/data/vw_mqb/vw_mqb_crc_test_vectors.txt", shared_dir);
@@ -104,7 +104,7 @@ static void test_vw_vectors(void **state)
 	while (fgets(line, sizeof(line), fp)) {
 		char name[32], hex[32];
 		unsigned id, ctr;
-		struct candump_frame f;
+		struct canframe f;
 		struct service_out out;
 		uint32_t crc_before;
 		int mi, i, bit;
@@ -127,7 +127,7 @@ static void test_vw_vectors(void **state)
 		/* the real frame passes its CRC (and the counter, in sequence) */
 		t += 10000;
 		crc_before = svc.msgs[mi].sup.n.crc;
-		service_on_frame(&svc, &f, t, &out);
+		service_on_frame(&svc, &f, t, &out, NULL);
 		assert_int_equal(svc.msgs[mi].sup.n.crc, crc_before);
 		assert_int_equal(svc.msgs[mi].sup.n.accepted, mi == esp02 ? n_esp + 1 : n_lwi + 1);
 		if (mi == esp02) {
@@ -149,7 +149,7 @@ static void test_vw_vectors(void **state)
 		f.data[bit / 8] ^= (uint8_t)(1u << (bit % 8));
 		t += 10000;
 		crc_before = svc.msgs[mi].sup.n.crc;
-		service_on_frame(&svc, &f, t, &out);
+		service_on_frame(&svc, &f, t, &out, NULL);
 		assert_int_equal(svc.msgs[mi].sup.n.crc, crc_before + 1);
 		flipped++;
 	}
@@ -196,8 +196,9 @@ static void test_rav4_recording(void **state)
 {
 	char path[1024], hdr[512];
 	struct candump_reader rd;
-	struct candump_error cerr;
-	struct candump_frame f;
+	struct diag cerr;
+	struct candump_line l;
+	const struct canframe *f = &l.frame;
 	static struct service_out out;
 	FILE *log, *kin, *gt;
 	int kin_i, steer_i, wheel_i;
@@ -228,9 +229,9 @@ static void test_rav4_recording(void **state)
 	assert_non_null(fgets(hdr, sizeof(hdr), kin));
 	assert_non_null(fgets(hdr, sizeof(hdr), gt));
 
-	candump_reader_init(&rd, log);
-	while ((k = candump_read_frame(&rd, &f, &cerr)) == 1) {
-		int64_t t = (int64_t)f.ts_us;
+	candump_reader_init(&rd, log, "comma2k19_rav4_2018-08-02_seg40_can0.log");
+	while ((k = candump_read_frame(&rd, &l, &cerr)) == 1) {
+		int64_t t = (int64_t)f->time_us;
 		int mi = -1, i;
 
 		n_frames++;
@@ -238,9 +239,9 @@ static void test_rav4_recording(void **state)
 		while (service_next_deadline(&svc) <= t)
 			service_on_timer(&svc, service_next_deadline(&svc), &out);
 		for (i = 0; i < svc.n_msgs; i++)
-			if (svc.msgs[i].sup.id == f.id && !f.extended)
+			if (svc.msgs[i].sup.id == f->id && !(f->flags & CANFRAME_EXTENDED))
 				mi = i;
-		service_on_frame(&svc, &f, t, &out);
+		service_on_frame(&svc, f, t, &out, NULL);
 		if (mi == kin_i) {
 			/* t, accel_y_mps2, yaw_rate_degps, accel_x_mps2 */
 			double v[4], e;

@@ -11,7 +11,7 @@
 
 #include <cmocka.h>
 
-#include "gripd/candump.h"
+#include "gripd/canframe.h"
 #include "gripd/codec.h"
 #include "gripd/dbc.h"
 #include "gripd/e2e.h"
@@ -67,16 +67,15 @@ static inline void put_raw(const struct dbc_message *m, const char *sig, uint64_
 	assert_int_equal(codec_put_bits(s, raw, data, m->length), 0);
 }
 
-static inline void frame_init(struct candump_frame *f, const struct dbc_message *m, int64_t t_us)
+static inline void frame_init(struct canframe *f, const struct dbc_message *m, int64_t t_us)
 {
 	memset(f, 0, sizeof(*f));
-	f->ts_us = (uint64_t)t_us;
+	f->time_us = (uint64_t)t_us;
 	f->id = m->id;
 	f->len = m->length;
-	snprintf(f->ifname, sizeof(f->ifname), "vcan0");
 }
 
-static inline void protect(struct candump_frame *f, uint8_t *ctr)
+static inline void protect(struct canframe *f, uint8_t *ctr)
 {
 	struct e2e_p2_config p;
 
@@ -85,7 +84,7 @@ static inline void protect(struct candump_frame *f, uint8_t *ctr)
 	*ctr = (uint8_t)((*ctr + 1u) & 0x0Fu);
 }
 
-static inline void make_ws(struct esp *e, struct candump_frame *f)
+static inline void make_ws(struct esp *e, struct canframe *f)
 {
 	const struct dbc_message *m = msg("ESP_WHEEL_SPEEDS");
 
@@ -97,7 +96,7 @@ static inline void make_ws(struct esp *e, struct candump_frame *f)
 	protect(f, &e->ctr_ws);
 }
 
-static inline void make_str(struct esp *e, struct candump_frame *f)
+static inline void make_str(struct esp *e, struct canframe *f)
 {
 	const struct dbc_message *m = msg("ESP_STEERING");
 
@@ -107,7 +106,7 @@ static inline void make_str(struct esp *e, struct candump_frame *f)
 	protect(f, &e->ctr_str);
 }
 
-static inline void make_dyn(struct esp *e, struct candump_frame *f)
+static inline void make_dyn(struct esp *e, struct canframe *f)
 {
 	const struct dbc_message *m = msg("ESP_DYNAMICS");
 

@@ -16,16 +16,16 @@
 
 static const char *shared_dir;
 
-static int parse_str(const char *s, struct candump_frame *f, struct candump_error *e)
+static int parse_str(const char *s, struct candump_line *f, struct diag *e)
 {
 	return candump_parse(s, strlen(s), f, e);
 }
 
 /* Parse, check it formats back to exactly the same text. */
-static void roundtrip(const char *s, struct candump_frame *f)
+static void roundtrip(const char *s, struct candump_line *f)
 {
 	char buf[CANDUMP_TEXT_MAX];
-	struct candump_error e;
+	struct diag e;
 	int n;
 
 	assert_int_equal(parse_str(s, f, &e), 0);
@@ -37,52 +37,52 @@ static void roundtrip(const char *s, struct candump_frame *f)
 static void test_parse(void **state)
 {
 	static const uint8_t d44[] = { 0x2A, 0x36, 0x6C, 0x2B, 0xBA };
-	struct candump_frame f;
+	struct candump_line f;
 	unsigned k;
 
 	(void)state;
 	roundtrip("(1436509052.249713) vcan0 044#2A366C2BBA", &f);
-	assert_true(f.ts_us == 1436509052249713ull);
+	assert_true(f.frame.time_us == 1436509052249713ull);
 	assert_string_equal(f.ifname, "vcan0");
-	assert_int_equal(f.id, 0x044);
-	assert_false(f.extended || f.fd || f.remote || f.error);
-	assert_int_equal(f.len, 5);
-	assert_memory_equal(f.data, d44, sizeof(d44));
+	assert_int_equal(f.frame.id, 0x044);
+	assert_int_equal(f.frame.flags, 0);
+	assert_int_equal(f.frame.len, 5);
+	assert_memory_equal(f.frame.data, d44, sizeof(d44));
 	assert_int_equal(f.sec_digits, 10);
 
 	roundtrip("(0000000001.000001) can1 1FFFFFFF#", &f);
-	assert_true(f.ts_us == 1000001u);
-	assert_true(f.extended);
-	assert_int_equal(f.id, 0x1FFFFFFF);
-	assert_int_equal(f.len, 0);
+	assert_true(f.frame.time_us == 1000001u);
+	assert_int_equal(f.frame.flags, CANFRAME_EXTENDED);
+	assert_int_equal(f.frame.id, 0x1FFFFFFF);
+	assert_int_equal(f.frame.len, 0);
 
 	roundtrip("(7.000000) can0 00000123#DEADBEEF", &f);
-	assert_true(f.extended);
-	assert_int_equal(f.id, 0x123);
+	assert_int_equal(f.frame.flags, CANFRAME_EXTENDED);
+	assert_int_equal(f.frame.id, 0x123);
 
 	roundtrip("(5.123456) can0 20000004#0000080000000000", &f);
-	assert_true(f.error && f.extended);
-	assert_int_equal(f.id, 0x004); /* CAN_ERR_CRTL */
-	assert_int_equal(f.len, 8);
-	assert_int_equal(f.data[2], 0x08);
+	assert_int_equal(f.frame.flags, CANFRAME_ERROR | CANFRAME_EXTENDED);
+	assert_int_equal(f.frame.id, 0x004); /* CAN_ERR_CRTL */
+	assert_int_equal(f.frame.len, 8);
+	assert_int_equal(f.frame.data[2], 0x08);
 
 	roundtrip("(1.000000) can0 123#R", &f);
-	assert_true(f.remote);
-	assert_int_equal(f.len, 0);
+	assert_int_equal(f.frame.flags, CANFRAME_REMOTE);
+	assert_int_equal(f.frame.len, 0);
 	roundtrip("(1.000000) can0 123#R8", &f);
-	assert_true(f.remote);
-	assert_int_equal(f.len, 8);
+	assert_int_equal(f.frame.flags, CANFRAME_REMOTE);
+	assert_int_equal(f.frame.len, 8);
 
 	roundtrip("(1.000000) can0 123#1122334455667788_F", &f);
-	assert_int_equal(f.len, 8);
-	assert_int_equal(f.len8_dlc, 15);
+	assert_int_equal(f.frame.len, 8);
+	assert_int_equal(f.frame.len8_dlc, 15);
 
 	roundtrip("(1.000000) can0 123##5000102030405060708090A0B", &f);
-	assert_true(f.fd);
-	assert_int_equal(f.fd_flags, CANDUMP_FD_BRS | CANDUMP_FD_FDF);
-	assert_int_equal(f.len, 12);
+	assert_int_equal(f.frame.flags, CANFRAME_FD | CANFRAME_BRS);
+	assert_int_equal(f.fd_flags_other, CANDUMP_FD_FDF);
+	assert_int_equal(f.frame.len, 12);
 	for (k = 0; k < 12; k++)
-		assert_int_equal(f.data[k], k);
+		assert_int_equal(f.frame.data[k], k);
 
 	roundtrip("(1.000000) can0 123#00 R", &f);
 	assert_int_equal(f.dir, 'R');
@@ -91,8 +91,8 @@ static void test_parse(void **state)
 
 	/* Lower case in, upper case out; CRLF and LF accepted. */
 	assert_int_equal(parse_str("(2.000000) can0 1ab#c0ffee\r\n", &f, NULL), 0);
-	assert_int_equal(f.id, 0x1AB);
-	assert_int_equal(f.data[0], 0xC0);
+	assert_int_equal(f.frame.id, 0x1AB);
+	assert_int_equal(f.frame.data[0], 0xC0);
 	{
 		char buf[CANDUMP_TEXT_MAX];
 
@@ -113,8 +113,8 @@ static void test_parse(void **state)
 static void test_fd_64(void **state)
 {
 	char line[CANDUMP_TEXT_MAX + 8];
-	struct candump_frame f;
-	struct candump_error e;
+	struct candump_line f;
+	struct diag e;
 	int n, k;
 
 	(void)state;
@@ -122,8 +122,8 @@ static void test_fd_64(void **state)
 	for (k = 0; k < 64; k++)
 		n += snprintf(line + n, sizeof(line) - (size_t)n, "%02X", (unsigned)(255 - k));
 	roundtrip(line, &f);
-	assert_int_equal(f.len, 64);
-	assert_int_equal(f.data[63], 192);
+	assert_int_equal(f.frame.len, 64);
+	assert_int_equal(f.frame.data[63], 192);
 
 	/* 65 bytes: the 65th is the error, at its column. */
 	snprintf(line + n, sizeof(line) - (size_t)n, "AA");
@@ -175,8 +175,8 @@ static void test_errors(void **state)
 		{ "(1.000000) can0 123#00 ", -EINVAL, 23, "end of line" },
 		{ "(1.000000) can0 123#00#11", -EINVAL, 23, "got '#'" },
 	};
-	struct candump_frame f, before;
-	struct candump_error e;
+	struct candump_line f, before;
+	struct diag e;
 	size_t i;
 
 	(void)state;
@@ -188,6 +188,8 @@ static void test_errors(void **state)
 		print_message("case %zu: '%s': col %u: %s\n", i, cases[i].text, e.column, e.msg);
 		assert_int_equal(e.column, cases[i].column);
 		assert_non_null(strstr(e.msg, cases[i].what));
+		assert_int_equal(e.code, cases[i].ret);
+		assert_true(e.line == 0 && e.file[0] == '\0'); /* a line alone has no place in a file */
 		assert_memory_equal(&f, &before, sizeof(f)); /* untouched on failure */
 	}
 }
@@ -196,8 +198,8 @@ static void test_nul_bytes(void **state)
 {
 	static const char data_nul[] = "(1.000000) can0 123#00\0";
 	static const char if_nul[] = "(1.000000) ca\0 123#00";
-	struct candump_frame f;
-	struct candump_error e;
+	struct candump_line f;
+	struct diag e;
 
 	(void)state;
 	assert_int_equal(candump_parse(data_nul, sizeof(data_nul) - 1, &f, &e), -EINVAL);
@@ -210,42 +212,39 @@ static void test_nul_bytes(void **state)
 
 static void test_format_rejects(void **state)
 {
-	struct candump_frame f;
+	struct candump_line f;
 	char buf[CANDUMP_TEXT_MAX];
 
 	(void)state;
 	assert_int_equal(parse_str("(1.000000) can0 123#00", &f, NULL), 0);
-	f.len = 9;
+	f.frame.len = 9;
 	assert_int_equal(candump_format(&f, buf, sizeof(buf)), -EINVAL);
-	f.len = 1;
-	f.id = 0x800;
+	f.frame.len = 1;
+	f.frame.id = 0x800;
 	assert_int_equal(candump_format(&f, buf, sizeof(buf)), -EINVAL);
-	f.id = 0x123;
-	f.fd = true;
-	f.len = 9;
+	f.frame.id = 0x123;
+	f.frame.flags |= CANFRAME_FD;
+	f.frame.len = 9;
 	assert_int_equal(candump_format(&f, buf, sizeof(buf)), -EINVAL);
-	f.len = 12;
+	f.frame.len = 12;
 	assert_true(candump_format(&f, buf, sizeof(buf)) > 0);
 	f.ifname[0] = '\0';
 	assert_int_equal(candump_format(&f, buf, sizeof(buf)), -EINVAL);
 }
 
-static void assert_frame_equal(const struct candump_frame *a, const struct candump_frame *b)
+static void assert_frame_equal(const struct candump_line *a, const struct candump_line *b)
 {
-	assert_true(a->ts_us == b->ts_us);
-	assert_int_equal(a->id, b->id);
-	assert_int_equal(a->len, b->len);
-	assert_int_equal(a->len8_dlc, b->len8_dlc);
-	assert_int_equal(a->fd_flags, b->fd_flags);
+	assert_true(a->frame.time_us == b->frame.time_us);
+	assert_int_equal(a->frame.id, b->frame.id);
+	assert_int_equal(a->frame.flags, b->frame.flags);
+	assert_int_equal(a->frame.len, b->frame.len);
+	assert_int_equal(a->frame.len8_dlc, b->frame.len8_dlc);
+	assert_int_equal(a->fd_flags_other, b->fd_flags_other);
 	assert_int_equal(a->sec_digits, b->sec_digits);
-	assert_int_equal(a->extended, b->extended);
-	assert_int_equal(a->fd, b->fd);
-	assert_int_equal(a->remote, b->remote);
-	assert_int_equal(a->error, b->error);
 	assert_int_equal(a->dir, b->dir);
 	assert_string_equal(a->ifname, b->ifname);
-	if (!a->remote)
-		assert_memory_equal(a->data, b->data, a->len);
+	if (!(a->frame.flags & CANFRAME_REMOTE))
+		assert_memory_equal(a->frame.data, b->frame.data, a->frame.len);
 }
 
 /* Random frames of every kind: format -> parse -> format gives the same text
@@ -260,38 +259,46 @@ static void test_random_roundtrip(void **state)
 	print_message("seed %u\n", seed);
 	srand(seed);
 	for (iter = 0; iter < 20000; iter++) {
-		struct candump_frame f, g;
+		struct candump_line f, g;
 		char a[CANDUMP_TEXT_MAX], b[CANDUMP_TEXT_MAX];
-		struct candump_error e;
+		struct diag e;
 		int kind = rand() % 5, n, k;
 
 		memset(&f, 0, sizeof(f));
-		f.ts_us = ((uint64_t)rand() << 20 ^ (uint64_t)rand()) % UINT64_C(1000000000000000000);
+		f.frame.time_us = ((uint64_t)rand() << 20 ^ (uint64_t)rand()) % UINT64_C(1000000000000000000);
 		f.sec_digits = (uint8_t)(rand() % 2 ? 10 : 0);
 		snprintf(f.ifname, sizeof(f.ifname), "%s%d", rand() % 2 ? "can" : "vcan", rand() % 100);
-		f.extended = rand() % 2;
-		f.id = (uint32_t)rand() & (f.extended ? CANDUMP_EFF_MAX : CANDUMP_SFF_MAX);
+		if (rand() % 2)
+			f.frame.flags |= CANFRAME_EXTENDED;
+		f.frame.id = (uint32_t)rand() &
+			     ((f.frame.flags & CANFRAME_EXTENDED) ? CANFRAME_EFF_MAX : CANFRAME_SFF_MAX);
 		if (kind == 0) { /* classic */
-			f.len = (uint8_t)(rand() % 9);
-			if (f.len == 8 && rand() % 2)
-				f.len8_dlc = (uint8_t)(9 + rand() % 7);
-		} else if (kind == 1) { /* FD */
-			f.fd = true;
-			f.fd_flags = (uint8_t)(rand() % 16);
-			f.len = fd_lens[rand() % 16];
+			f.frame.len = (uint8_t)(rand() % 9);
+			if (f.frame.len == 8 && rand() % 2)
+				f.frame.len8_dlc = (uint8_t)(9 + rand() % 7);
+		} else if (kind == 1) { /* FD, every flags nibble */
+			unsigned nibble = (unsigned)rand() % 16u;
+
+			f.frame.flags |= CANFRAME_FD;
+			if (nibble & CANDUMP_FD_BRS)
+				f.frame.flags |= CANFRAME_BRS;
+			if (nibble & CANDUMP_FD_ESI)
+				f.frame.flags |= CANFRAME_ESI;
+			f.fd_flags_other = (uint8_t)(nibble & ~(CANDUMP_FD_BRS | CANDUMP_FD_ESI));
+			f.frame.len = fd_lens[rand() % 16];
 		} else if (kind == 2) { /* remote */
-			f.remote = true;
-			f.len = (uint8_t)(rand() % 9);
+			f.frame.flags |= CANFRAME_REMOTE;
+			f.frame.len = (uint8_t)(rand() % 9);
 		} else if (kind == 3) { /* error */
-			f.error = f.extended = true;
-			f.len = 8;
+			f.frame.flags |= CANFRAME_ERROR | CANFRAME_EXTENDED;
+			f.frame.len = 8;
 		} else {
-			f.len = (uint8_t)(rand() % 9);
+			f.frame.len = (uint8_t)(rand() % 9);
 			f.dir = rand() % 2 ? 'R' : 'T';
 		}
-		if (!f.remote)
-			for (k = 0; k < f.len; k++)
-				f.data[k] = (uint8_t)rand();
+		if (!(f.frame.flags & CANFRAME_REMOTE))
+			for (k = 0; k < f.frame.len; k++)
+				f.frame.data[k] = (uint8_t)rand();
 		n = candump_format(&f, a, sizeof(a));
 		assert_true(n > 0);
 		if (candump_parse(a, (size_t)n, &g, &e) != 0) {
@@ -328,8 +335,8 @@ static void test_mutations(void **state)
 	srand(seed);
 	for (iter = 0; iter < 200000; iter++) {
 		char line[CANDUMP_TEXT_MAX + 16], out[CANDUMP_TEXT_MAX];
-		struct candump_frame f, g;
-		struct candump_error e;
+		struct candump_line f, g;
+		struct diag e;
 		size_t n;
 		int k, edits = 1 + rand() % 3, r;
 
@@ -377,8 +384,8 @@ static void test_reader(void **state)
 {
 	char longline[3 * CANDUMP_LINE_MAX];
 	struct candump_reader r;
-	struct candump_frame f;
-	struct candump_error e;
+	struct candump_line f;
+	struct diag e;
 	FILE *fp = tmpfile();
 
 	(void)state;
@@ -389,10 +396,10 @@ static void test_reader(void **state)
 	fprintf(fp, "# header\n(1.000000) can0 001#01\r\n%s\n\n(2.000000) can0 002#0\n"
 		    "(3.000000) can0 003#03", longline);
 	rewind(fp);
-	candump_reader_init(&r, fp);
+	candump_reader_init(&r, fp, "reader.log");
 
 	assert_int_equal(candump_read_frame(&r, &f, &e), 1);
-	assert_int_equal(f.id, 1);
+	assert_int_equal(f.frame.id, 1);
 	assert_int_equal(r.line, 2);
 	assert_int_equal(r.skipped, 1);
 	assert_int_equal(candump_read_frame(&r, &f, &e), -EMSGSIZE);
@@ -401,8 +408,17 @@ static void test_reader(void **state)
 	assert_int_equal(candump_read_frame(&r, &f, &e), -EINVAL);
 	assert_true(e.line == 5);
 	assert_int_equal(e.column, 22);
+	assert_string_equal(e.file, "reader.log"); /* the reader names its log */
+	assert_int_equal(e.code, -EINVAL);
+	{
+		char text[DIAG_FILE_MAX + DIAG_MSG_MAX];
+
+		diag_format(&e, text, sizeof(text));
+		print_message("%s\n", text);
+		assert_true(strncmp(text, "reader.log:5:22: ", 17) == 0);
+	}
 	assert_int_equal(candump_read_frame(&r, &f, &e), 1);
-	assert_int_equal(f.id, 3);
+	assert_int_equal(f.frame.id, 3);
 	assert_true(r.line == 6);
 	assert_int_equal(candump_read_frame(&r, &f, &e), 0);
 	assert_int_equal(r.skipped, 2);
@@ -415,7 +431,7 @@ static void test_reader(void **state)
 	longline[CANDUMP_LINE_MAX] = '\0';
 	fprintf(fp, "%s\r\n%s1\n", longline, longline);
 	rewind(fp);
-	candump_reader_init(&r, fp);
+	candump_reader_init(&r, fp, "reader.log");
 	{
 		const char *line;
 		size_t len;
@@ -433,8 +449,8 @@ static void test_rav4_log(void **state)
 {
 	char path[1024], buf[CANDUMP_TEXT_MAX];
 	struct candump_reader r;
-	struct candump_frame f;
-	struct candump_error e;
+	struct candump_line f;
+	struct diag e;
 	const char *line;
 	size_t len;
 	uint64_t frames = 0, last_ts = 0, backwards = 0, kinematics = 0;
@@ -450,7 +466,7 @@ static void test_rav4_log(void **state)
 	if (!fp)
 		print_message("cannot open %s\n", path);
 	assert_non_null(fp);
-	candump_reader_init(&r, fp);
+	candump_reader_init(&r, fp, "reader.log");
 	while ((k = candump_read_line(&r, &line, &len)) == 1) {
 		k = candump_parse(line, len, &f, &e);
 		if (k != 0) {
@@ -463,10 +479,10 @@ static void test_rav4_log(void **state)
 				      (unsigned long long)r.line, (int)len, line, buf);
 			fail();
 		}
-		if (f.ts_us < last_ts)
+		if (f.frame.time_us < last_ts)
 			backwards++;
-		last_ts = f.ts_us;
-		if (f.id == 0x024)
+		last_ts = f.frame.time_us;
+		if (f.frame.id == 0x024)
 			kinematics++;
 		frames++;
 	}

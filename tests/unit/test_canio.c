@@ -58,21 +58,21 @@ static void test_strerror(void **state)
 
 static void test_decode_error(void **state)
 {
-	struct candump_frame f;
+	struct canframe f;
 	struct canio_bus_error e;
 
 	(void)state;
 	memset(&f, 0, sizeof(f));
-	f.error = true;
-	f.extended = true;
-	f.id = CANDUMP_ERR_FLAG | CAN_ERR_BUSOFF;
+	f.flags |= CANFRAME_ERROR;
+	f.flags |= CANFRAME_EXTENDED;
+	f.id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
 	f.len = CAN_ERR_DLC;
 	canio_decode_error(&f, &e);
 	assert_true(e.bus_off);
 	assert_false(e.restarted);
 	assert_false(e.error_passive);
 
-	f.id = CANDUMP_ERR_FLAG | CAN_ERR_CRTL;
+	f.id = CAN_ERR_FLAG | CAN_ERR_CRTL;
 	f.data[1] = CAN_ERR_CRTL_TX_PASSIVE;
 	canio_decode_error(&f, &e);
 	assert_false(e.bus_off);
@@ -85,7 +85,7 @@ static void test_decode_error(void **state)
 	assert_true(e.error_warning);
 	assert_false(e.error_passive);
 
-	f.id = CANDUMP_ERR_FLAG | CAN_ERR_RESTARTED;
+	f.id = CAN_ERR_FLAG | CAN_ERR_RESTARTED;
 	f.data[1] = 0;
 	canio_decode_error(&f, &e);
 	assert_true(e.restarted);

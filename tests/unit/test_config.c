@@ -160,13 +160,13 @@ static void test_base_and_defaults(void **state)
 	assert_true(c.max_step_us == 0);
 
 	/* messages */
-	assert_int_equal(c.messages[0].e2e, CONFIG_E2E_PROFILE2);
+	assert_int_equal(c.messages[0].e2e, E2E_PROFILE_2);
 	assert_int_equal(c.messages[0].data_ids[0], 0xB0);
 	assert_int_equal(c.messages[0].data_ids[15], 0xB0);
 	assert_true(c.messages[0].counter_check);
 	assert_int_equal(c.messages[0].max_counter_delta, 2);
 	assert_true(c.messages[0].timeout_us == 0); /* from GenMsgCycleTime later */
-	assert_int_equal(c.messages[2].e2e, CONFIG_E2E_NONE);
+	assert_int_equal(c.messages[2].e2e, E2E_PROFILE_NONE);
 	assert_false(c.messages[2].counter_check);
 	assert_true(c.messages[2].timeout_us == 45000);
 
@@ -198,7 +198,7 @@ static void test_base_and_defaults(void **state)
 
 	/* outputs: profile 2 by default, data ID left to the DBC */
 	assert_string_equal(c.outputs[0].name, "GRIPD_SIDESLIP");
-	assert_int_equal(c.outputs[0].e2e, CONFIG_E2E_PROFILE2);
+	assert_int_equal(c.outputs[0].e2e, E2E_PROFILE_2);
 	assert_false(c.outputs[0].data_id_set);
 	assert_string_equal(c.outputs[0].signal[CONFIG_EST_BETA], "GRIPD_SS_BETA");
 	assert_string_equal(c.outputs[0].signal[CONFIG_EST_VALID], "GRIPD_SS_VALID");
@@ -292,7 +292,7 @@ static void test_profile_layouts(void **state)
 
 	(void)state;
 	assert_int_equal(load_text(t, &c, &err), 0);
-	assert_int_equal(c.messages[2].e2e, CONFIG_E2E_PROFILE1);
+	assert_int_equal(c.messages[2].e2e, E2E_PROFILE_1);
 	assert_int_equal(c.messages[2].data_id, 0x0123);
 	assert_int_equal(c.messages[2].p1_id_mode, E2E_P1_ID_NIBBLE);
 	assert_int_equal(c.messages[2].crc_offset_bits, 56);
@@ -300,7 +300,7 @@ static void test_profile_layouts(void **state)
 	assert_int_equal(c.messages[2].id_nibble_offset_bits, 12);
 	assert_true(c.messages[2].counter_check);
 	assert_int_equal(load_text(u, &c, &err), 0);
-	assert_int_equal(c.messages[2].e2e, CONFIG_E2E_PROFILE5);
+	assert_int_equal(c.messages[2].e2e, E2E_PROFILE_5);
 	assert_int_equal(c.messages[2].data_id, 0xBEEF);
 	assert_int_equal(c.messages[2].crc_offset_bits, 16);
 	/* the defaults: AUTOSAR's (CRC byte 0, counter low nibble of byte 1, both ID bytes) */
@@ -703,7 +703,7 @@ static void test_override_and_files(void **state)
 	assert_true(c.channels[CONFIG_IN_AX].invert);
 	assert_false(c.channels[CONFIG_IN_YAW_RATE].invert);
 	assert_string_equal(c.channels[CONFIG_IN_STEERING_WHEEL_ANGLE].add_signal, "STEER_FRACTION");
-	assert_int_equal(config_find_message(&c, "KINEMATICS")->e2e, CONFIG_E2E_TOYOTA);
+	assert_int_equal(config_find_message(&c, "KINEMATICS")->e2e, E2E_PROFILE_TOYOTA);
 
 	/* A file that does not exist: errno and the name. */
 	memset(&err, 0, sizeof(err));

@@ -424,7 +424,10 @@ static void test_dispatch(void **state)
 	(void)state;
 	for (k = 0; k < E2E_PROFILE_X_MAX; k++)
 		assert_int_equal(e2e_profile_from_name(e2e_profile_name((enum e2e_profile)k)), k);
-	assert_int_equal(e2e_profile_from_name("P2"), E2E_PROFILE_INVALID);
+	assert_int_equal(e2e_profile_from_name("p2"), E2E_PROFILE_INVALID);
+	assert_int_equal(e2e_profile_from_name("Profile2"), E2E_PROFILE_2); /* E2E= in any case */
+	assert_string_equal(e2e_profile_name(E2E_PROFILE_1), "profile1");
+	assert_string_equal(e2e_profile_name(E2E_PROFILE_INVALID), "(invalid)");
 	assert_int_equal(e2e_profile_counter_modulus(E2E_PROFILE_1), 15);
 	assert_int_equal(e2e_profile_counter_modulus(E2E_PROFILE_2), 16);
 	assert_int_equal(e2e_profile_counter_modulus(E2E_PROFILE_5), 256);
@@ -553,8 +556,9 @@ static void test_rav4_toyota_checksum(void **state)
 {
 	char path[1024];
 	struct candump_reader r;
-	struct candump_frame f;
-	struct candump_error e;
+	struct candump_line l;
+	struct canframe *f = &l.frame;
+	struct diag e;
 	unsigned n024 = 0, n025 = 0, flips = 0, flips_failed = 0, bit;
 	FILE *fp;
 	int k;
@@ -568,22 +572,22 @@ static void test_rav4_toyota_checksum(void **state)
 	if (!fp)
 		print_message("cannot open %s\n", path);
 	assert_non_null(fp);
-	candump_reader_init(&r, fp);
-	while ((k = candump_read_frame(&r, &f, &e)) == 1) {
-		if (f.id != 0x024 && f.id != 0x025)
+	candump_reader_init(&r, fp, path);
+	while ((k = candump_read_frame(&r, &l, &e)) == 1) {
+		if (f->id != 0x024 && f->id != 0x025)
 			continue;
-		if (e2e_toyota_check((uint16_t)f.id, f.data, f.len) != E2E_OK)
+		if (e2e_toyota_check((uint16_t)f->id, f->data, f->len) != E2E_OK)
 			fail_msg("%s:%llu: 0x%03X fails Toyota's checksum", path,
-				 (unsigned long long)r.line, f.id);
-		if (f.id == 0x024)
+				 (unsigned long long)r.line, f->id);
+		if (f->id == 0x024)
 			n024++;
 		else
 			n025++;
-		for (bit = 0; bit < 8u * f.len; bit++) {
-			f.data[bit / 8u] ^= (uint8_t)(1u << (bit % 8u));
+		for (bit = 0; bit < 8u * f->len; bit++) {
+			f->data[bit / 8u] ^= (uint8_t)(1u << (bit % 8u));
 			flips++;
-			flips_failed += e2e_toyota_check((uint16_t)f.id, f.data, f.len) != E2E_OK;
-			f.data[bit / 8u] ^= (uint8_t)(1u << (bit % 8u));
+			flips_failed += e2e_toyota_check((uint16_t)f->id, f->data, f->len) != E2E_OK;
+			f->data[bit / 8u] ^= (uint8_t)(1u << (bit % 8u));
 		}
 	}
 	if (k < 0)

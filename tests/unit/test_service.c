@@ -37,16 +37,34 @@ struct cycle {
 	struct service_out out;
 };
 
-static int on_frame(const struct candump_frame *f, struct service_out *out)
+/* What service_on_frame said of the last frame on_frame gave it. */
+static struct service_frame_result said;
+
+static int on_frame(const struct canframe *f, struct service_out *out)
 {
-	return service_on_frame(&svc, f, (int64_t)f->ts_us, out);
+	memset(&said, 0x5A, sizeof(said));
+	return service_on_frame(&svc, f, (int64_t)f->time_us, out, &said);
+}
+
+/* The frame's result names message mi, verdict v, and every channel of the
+ * message as cv (INPUTS_INVALID: not sampled). */
+static void assert_said(int mi, enum supervise_verdict v, enum inputs_verdict cv)
+{
+	int k;
+
+	assert_int_equal(said.msg, mi);
+	assert_int_equal(said.verdict, v);
+	assert_false(said.bus_off);
+	assert_int_equal(said.n_channels, mi >= 0 ? svc.msgs[mi].n_channels : 0);
+	for (k = 0; k < said.n_channels; k++)
+		assert_int_equal(said.channel[k], cv);
 }
 
 /* One 10 ms cycle: the three frames unless left out (mask bit 0 WS, 1 STR,
  * 2 DYN), then the next cycle. */
 static void cycle(struct esp *e, unsigned skip, struct cycle *ret)
 {
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 
 	memset(ret, 0, sizeof(*ret));
@@ -144,7 +162,7 @@ static void test_init_tables(void **state)
 
 /* Decode every carried field of f and compare it with what the service
  * says it sent, within half a resolution step (after saturation). */
-static void check_decodes(const struct service_out *out, const struct candump_frame *f)
+static void check_decodes(const struct service_out *out, const struct canframe *f)
 {
 	const struct service_output *o = NULL;
 	const struct observer_learned *learned = &out->learned;
@@ -257,12 +275,11 @@ static void test_steps_and_outputs(void **state)
 			assert_true(c.status & SERVICE_STATUS_VALID);
 		assert_false(c.status & SERVICE_STATUS_INPUT_DEGRADED);
 		for (j = 0; j < c.n_out; j++) {
-			const struct candump_frame *f = &c.out.frames[j];
+			const struct canframe *f = &c.out.frames[j];
 
 			assert_true(f->id == 0x300u + (uint32_t)j);
 			assert_int_equal(f->len, 8);
-			assert_string_equal(f->ifname, "vcan0");
-			assert_true(f->ts_us == (uint64_t)(e.t_us - CYCLE_US + 2000));
+			assert_true(f->time_us == (uint64_t)(e.t_us - CYCLE_US + 2000));
 			/* alive counter: +1 per frame, mod 16 */
 			if (i > 0)
 				assert_int_equal(f->data[1] & 0x0F, (last_ctr[j] + 1) & 0x0F);
@@ -296,7 +313,7 @@ static void warm_up(struct esp *e)
 static void test_short_frame(void **state)
 {
 	struct esp e = { .t_us = 5000000 };
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	struct cycle c;
 	double before;
@@ -310,11 +327,13 @@ static void test_short_frame(void **state)
 	f.len = 7;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.msgs[0].sup.n.short_frame, 1);
+	assert_said(0, SUPERVISE_SHORT, INPUTS_INVALID);
 	/* rejected: signals unchanged */
 	assert_true(svc.channels[CONFIG_IN_WHEEL_SPEED_FL].value == before);
 	e.ws_kmh[0] = 71.4;
 	make_str(&e, &f);
 	on_frame(&f, &out);
+	assert_said(service_find_msg(&svc, &f), SUPERVISE_OK, INPUTS_OK);
 	make_dyn(&e, &f);
 	assert_int_equal(on_frame(&f, &out), N_OUT);
 	e.t_us += CYCLE_US;
@@ -335,23 +354,25 @@ static void test_short_frame(void **state)
 	f.len8_dlc = 12;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.msgs[0].sup.n.bad_dlc, 1);
+	assert_said(0, SUPERVISE_BAD_DLC, INPUTS_INVALID);
 	/* a frame longer than the DBC's 8 bytes cannot be classic; an FD frame for a classic message */
 	make_ws(&e, &f);
-	f.fd = true;
+	f.flags |= CANFRAME_FD;
 	f.len = 12;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.msgs[0].sup.n.wrong_kind, 1);
 	make_ws(&e, &f);
-	f.remote = true;
+	f.flags |= CANFRAME_REMOTE;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.msgs[0].sup.n.wrong_kind, 2);
+	assert_said(0, SUPERVISE_KIND, INPUTS_INVALID);
 	assert_int_equal(svc.msgs[0].sup.n.accepted, svc.msgs[0].sup.n.frames - 4);
 }
 
 static void test_bad_crc_and_counter(void **state)
 {
 	struct esp e = { .t_us = 9000000 };
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	uint32_t steps, lost;
 	struct cycle c;
@@ -384,12 +405,12 @@ static void test_bad_crc_and_counter(void **state)
 	/* repeated alive counter on the trigger: no new data, no step */
 	make_dyn(&e, &f);
 	e.ctr_dyn = (uint8_t)((e.ctr_dyn + 15u) & 0x0Fu); /* send the same counter again */
-	f.ts_us += 500;
+	f.time_us += 500;
 	{
-		struct candump_frame g;
+		struct canframe g;
 
 		make_dyn(&e, &g);
-		g.ts_us = f.ts_us - 250;
+		g.time_us = f.time_us - 250;
 		assert_int_equal(on_frame(&g, &out), N_OUT); /* the original */
 	}
 	assert_int_equal(on_frame(&f, &out), 0);      /* its repetition */
@@ -419,7 +440,7 @@ static void test_not_available_and_qualifier(void **state)
 {
 	struct esp e = { .t_us = 13000000 };
 	const struct dbc_message *m;
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	double before;
 	struct cycle c;
@@ -439,6 +460,13 @@ static void test_not_available_and_qualifier(void **state)
 	assert_true(svc.channels[CONFIG_IN_WHEEL_SPEED_FL].value == before);
 	/* the other wheels of the same frame are fine */
 	assert_int_equal(svc.channels[CONFIG_IN_WHEEL_SPEED_FR].n.not_available, 0);
+	/* ... and the frame's result says which value was refused, and why */
+	assert_int_equal(said.msg, service_find_msg(&svc, &f));
+	assert_int_equal(said.verdict, SUPERVISE_OK);
+	for (i = 0; i < said.n_channels; i++)
+		assert_int_equal(said.channel[i],
+				 svc.msgs[said.msg].channels[i] == CONFIG_IN_WHEEL_SPEED_FL
+					 ? INPUTS_NOT_AVAILABLE : INPUTS_OK);
 	make_str(&e, &f);
 	on_frame(&f, &out);
 	make_dyn(&e, &f);
@@ -458,6 +486,9 @@ static void test_not_available_and_qualifier(void **state)
 	protect(&f, &e.ctr_dyn);
 	assert_int_equal(on_frame(&f, &out), N_OUT);
 	assert_int_equal(svc.channels[CONFIG_IN_YAW_RATE].n.qualifier, 1);
+	for (i = 0; i < said.n_channels; i++)
+		if (svc.msgs[said.msg].channels[i] == CONFIG_IN_YAW_RATE)
+			assert_int_equal(said.channel[i], INPUTS_QUALIFIER);
 	assert_true(out.status & SERVICE_STATUS_INPUT_DEGRADED);
 	e.t_us += CYCLE_US;
 
@@ -584,7 +615,7 @@ static void test_trigger_stops(void **state)
 static void test_bus_off(void **state)
 {
 	struct esp e = { .t_us = 23000000 };
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	int64_t busoff_us, valid_again_us = -1;
 	bool reset_seen = false;
@@ -596,13 +627,17 @@ static void test_bus_off(void **state)
 	cycle(&e, 0, &c);
 	assert_true(c.status & SERVICE_STATUS_VALID);
 	memset(&f, 0, sizeof(f));
-	f.error = true;
+	f.flags |= CANFRAME_ERROR;
 	f.id = CAN_ERR_BUSOFF;
 	f.len = 8;
 	busoff_us = e.t_us;
-	f.ts_us = (uint64_t)busoff_us;
+	f.time_us = (uint64_t)busoff_us;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.bus_off, 1);
+	assert_int_equal(said.msg, -1);
+	assert_true(said.bus_off);
+	assert_int_equal(said.verdict, SUPERVISE_INVALID);
+	assert_int_equal(said.n_channels, 0);
 	/* the bus comes back at once (vcan): still not valid until recovered and settled */
 	for (i = 0; i < 40; i++) {
 		cycle(&e, 0, &c);
@@ -626,6 +661,7 @@ static void test_bus_off(void **state)
 	f.id = CAN_ERR_CRTL;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.bus_off, 1);
+	assert_said(-1, SUPERVISE_INVALID, INPUTS_INVALID);
 	cycle(&e, 0, &c);
 	assert_true(c.status & SERVICE_STATUS_VALID);
 }
@@ -633,7 +669,7 @@ static void test_bus_off(void **state)
 static void test_misc_frames_and_counters(void **state)
 {
 	struct esp e = { .t_us = 25000000 };
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	char buf[4096];
 	int k;
@@ -646,17 +682,19 @@ static void test_misc_frames_and_counters(void **state)
 	f.len = 8;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.unknown_id, 1);
+	assert_said(-1, SUPERVISE_INVALID, INPUTS_INVALID);
 	f.id = 0xB0; /* the wheel-speed id, but extended: another frame */
-	f.extended = true;
+	f.flags |= CANFRAME_EXTENDED;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.unknown_id, 2);
-	f.error = true;
+	assert_said(-1, SUPERVISE_INVALID, INPUTS_INVALID);
+	f.flags |= CANFRAME_ERROR;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.error_frames, 1);
 	/* a trigger that goes back in time does not step */
 	make_dyn(&e, &f);
-	f.ts_us -= 2 * CYCLE_US;
-	assert_int_equal(service_on_frame(&svc, &f, (int64_t)f.ts_us, &out), 0);
+	f.time_us -= 2 * CYCLE_US;
+	assert_int_equal(service_on_frame(&svc, &f, (int64_t)f.time_us, &out, NULL), 0);
 	assert_int_equal(svc.n.time_backwards, 1);
 
 	k = service_format_counters(&svc, buf, sizeof(buf));
@@ -692,7 +730,7 @@ static void test_random_inputs(void **state)
 {
 	struct test_rng rng = { test_seed("test_random_inputs", 20261213u) };
 	struct esp e = { .t_us = 30000000 };
-	struct candump_frame f;
+	struct canframe f;
 	struct service_out out;
 	long n_out = 0, n_valid = 0;
 	int i, j, w;
@@ -717,7 +755,7 @@ static void test_random_inputs(void **state)
 			make_str(&e, &f);
 		else
 			make_dyn(&e, &f);
-		f.ts_us = (uint64_t)e.t_us;
+		f.time_us = (uint64_t)e.t_us;
 		/* faults */
 		u = test_rng_uniform(&rng);
 		if (u < 0.02)
@@ -728,7 +766,7 @@ static void test_random_inputs(void **state)
 			f.data[test_rng_u64(&rng) % 8u] ^= (uint8_t)(1u << (test_rng_u64(&rng) % 8u));
 		else if (u < 0.06)
 			e.ctr_dyn = (uint8_t)(test_rng_u64(&rng) & 0x0Fu);
-		service_on_frame(&svc, &f, e.t_us, &out);
+		service_on_frame(&svc, &f, e.t_us, &out, NULL);
 		for (j = 0; j < out.n; j++) {
 			check_decodes(&out, &out.frames[j]);
 			count_first_saturated(&out, j);

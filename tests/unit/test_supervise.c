@@ -9,21 +9,21 @@
 
 #include <cmocka.h>
 
-#include "gripd/candump.h"
+#include "gripd/canframe.h"
 #include "gripd/e2e.h"
 #include "gripd/supervise.h"
 
 #define TIMEOUT_US 40000
 
-static void message(struct config_message *cm, enum config_e2e e2e)
+static void message(struct config_message *cm, enum e2e_profile e2e)
 {
 	memset(cm, 0, sizeof(*cm));
 	snprintf(cm->name, sizeof(cm->name), "TEST");
 	cm->e2e = e2e;
 	cm->data_id = 0x1234;
 	memset(cm->data_ids, 0x5A, sizeof(cm->data_ids));
-	cm->counter_check = e2e == CONFIG_E2E_PROFILE1 || e2e == CONFIG_E2E_PROFILE2 ||
-			    e2e == CONFIG_E2E_PROFILE5;
+	cm->counter_check = e2e == E2E_PROFILE_1 || e2e == E2E_PROFILE_2 ||
+			    e2e == E2E_PROFILE_5;
 	cm->max_counter_delta = 2;
 	cm->p1_id_mode = E2E_P1_ID_BOTH;
 	cm->crc_offset_bits = 0;
@@ -32,7 +32,7 @@ static void message(struct config_message *cm, enum config_e2e e2e)
 }
 
 /* A protected frame with payload seed and counter ctr, per m's profile. */
-static void frame(const struct supervise_msg *m, uint8_t seed, unsigned ctr, struct candump_frame *f)
+static void frame(const struct supervise_msg *m, uint8_t seed, unsigned ctr, struct canframe *f)
 {
 	int i;
 
@@ -43,42 +43,27 @@ static void frame(const struct supervise_msg *m, uint8_t seed, unsigned ctr, str
 	/* the bound on data as well: GCC -O3 cannot see the assertion */
 	for (i = 0; i < (int)m->length && i < (int)sizeof(f->data); i++)
 		f->data[i] = (uint8_t)(seed + 37 * i);
-	switch (m->e2e) {
-	case CONFIG_E2E_PROFILE1:
-		assert_int_equal(e2e_p1_protect(&m->p1, f->data, f->len, (uint8_t)ctr), 0);
-		break;
-	case CONFIG_E2E_PROFILE2:
-		assert_int_equal(e2e_p2_protect(&m->p2, f->data, f->len, (uint8_t)ctr), 0);
-		break;
-	case CONFIG_E2E_PROFILE5:
-		assert_int_equal(e2e_p5_protect(&m->p5, f->data, f->len, (uint8_t)ctr), 0);
-		break;
-	case CONFIG_E2E_TOYOTA:
-		assert_int_equal(e2e_toyota_protect((uint16_t)m->id, f->data, f->len), 0);
-		break;
-	default:
-		break;
-	}
+	assert_int_equal(e2e_protect(&m->e2e, m->id, f->data, f->len, (uint8_t)ctr), 0);
 }
 
 static void test_profiles(void **state)
 {
-	static const enum config_e2e profiles[] = { CONFIG_E2E_PROFILE1, CONFIG_E2E_PROFILE2,
-						    CONFIG_E2E_PROFILE5, CONFIG_E2E_TOYOTA,
-						    CONFIG_E2E_NONE };
+	static const enum e2e_profile profiles[] = { E2E_PROFILE_1, E2E_PROFILE_2,
+						    E2E_PROFILE_5, E2E_PROFILE_TOYOTA,
+						    E2E_PROFILE_NONE };
 	size_t p;
 
 	(void)state;
 	for (p = 0; p < sizeof(profiles) / sizeof(profiles[0]); p++) {
 		struct config_message cm;
 		struct supervise_msg m;
-		struct candump_frame f;
-		unsigned mod = profiles[p] == CONFIG_E2E_PROFILE1 ? 15u
-			       : profiles[p] == CONFIG_E2E_PROFILE5 ? 256u : 16u;
+		struct canframe f;
+		unsigned mod = profiles[p] == E2E_PROFILE_1 ? 15u
+			       : profiles[p] == E2E_PROFILE_5 ? 256u : 16u;
 		int64_t t = 1000000;
 		unsigned i, ctr = 0;
 
-		print_message("profile %s\n", config_e2e_name(profiles[p]));
+		print_message("profile %s\n", e2e_profile_name(profiles[p]));
 		message(&cm, profiles[p]);
 		assert_int_equal(supervise_init(&m, &cm, 0x123, false, false, 8, TIMEOUT_US, 3), 0);
 		/* a run of good frames, through the counter's wrap */
@@ -89,13 +74,13 @@ static void test_profiles(void **state)
 			assert_true(supervise_healthy(&m, t) == (i >= 2));
 		}
 		assert_int_equal(m.n.accepted, 40);
-		if (profiles[p] != CONFIG_E2E_NONE) {
+		if (profiles[p] != E2E_PROFILE_NONE) {
 			/* every single-bit flip outside the checksum fails the CRC */
-			int bit, crc_byte = profiles[p] == CONFIG_E2E_TOYOTA ? 7 : 0;
+			int bit, crc_byte = profiles[p] == E2E_PROFILE_TOYOTA ? 7 : 0;
 
 			for (bit = 0; bit < 64; bit++) {
 				if (bit / 8 == crc_byte ||
-				    (profiles[p] == CONFIG_E2E_PROFILE5 && bit / 8 == 1))
+				    (profiles[p] == E2E_PROFILE_5 && bit / 8 == 1))
 					continue;
 				frame(&m, 99, ctr, &f);
 				f.data[bit / 8] ^= (uint8_t)(1u << (bit % 8));
@@ -139,10 +124,10 @@ static void test_profiles(void **state)
 		f.len8_dlc = 9;
 		assert_int_equal(supervise_frame(&m, &f, t + 2), SUPERVISE_BAD_DLC);
 		frame(&m, 6, ctr, &f);
-		f.remote = true;
+		f.flags |= CANFRAME_REMOTE;
 		assert_int_equal(supervise_frame(&m, &f, t + 3), SUPERVISE_KIND);
 		frame(&m, 6, ctr, &f);
-		f.fd = true;
+		f.flags |= CANFRAME_FD;
 		f.len = 12;
 		assert_int_equal(supervise_frame(&m, &f, t + 4), SUPERVISE_KIND);
 		assert_int_equal(m.n.short_frame, 1);
@@ -155,16 +140,16 @@ static void test_profile1_counter_15_and_layout(void **state)
 {
 	struct config_message cm;
 	struct supervise_msg m;
-	struct candump_frame f;
+	struct canframe f;
 
 	(void)state;
-	message(&cm, CONFIG_E2E_PROFILE1);
+	message(&cm, E2E_PROFILE_1);
 	cm.crc_offset_bits = 56;   /* CRC in the last byte */
 	cm.counter_offset_bits = 4; /* counter in the high nibble of byte 0 */
 	cm.p1_id_mode = E2E_P1_ID_ALT;
 	assert_int_equal(supervise_init(&m, &cm, 0x200, false, false, 8, TIMEOUT_US, 3), 0);
-	assert_int_equal(m.p1.crc_offset_bits, 56);
-	assert_int_equal(m.p1.id_mode, E2E_P1_ID_ALT);
+	assert_int_equal(m.e2e.p1.crc_offset_bits, 56);
+	assert_int_equal(m.e2e.p1.id_mode, E2E_P1_ID_ALT);
 	frame(&m, 7, 3, &f);
 	assert_int_equal(supervise_frame(&m, &f, 10000), SUPERVISE_OK);
 	assert_true((f.data[0] >> 4) == 3);
@@ -186,11 +171,11 @@ static void test_profile1_counter_15_and_layout(void **state)
 	/* a layout that does not fit the message is refused at init */
 	cm.crc_offset_bits = 64;
 	assert_int_equal(supervise_init(&m, &cm, 0x200, false, false, 8, TIMEOUT_US, 3), -EINVAL);
-	message(&cm, CONFIG_E2E_PROFILE5);
+	message(&cm, E2E_PROFILE_5);
 	assert_int_equal(supervise_init(&m, &cm, 0x200, false, false, 2, TIMEOUT_US, 3), -EINVAL);
-	message(&cm, CONFIG_E2E_TOYOTA);
+	message(&cm, E2E_PROFILE_TOYOTA);
 	assert_int_equal(supervise_init(&m, &cm, 0x200, true, false, 8, TIMEOUT_US, 3), -EINVAL);
-	message(&cm, CONFIG_E2E_NONE);
+	message(&cm, E2E_PROFILE_NONE);
 	assert_int_equal(supervise_init(&m, &cm, 0x200, false, false, 8, 0, 3), -EINVAL);
 }
 
@@ -198,13 +183,13 @@ static void test_timeout_and_recovery(void **state)
 {
 	struct config_message cm;
 	struct supervise_msg m;
-	struct candump_frame f;
+	struct canframe f;
 	unsigned ctr = 0;
 	int64_t t = 500000;
 	int i;
 
 	(void)state;
-	message(&cm, CONFIG_E2E_PROFILE2);
+	message(&cm, E2E_PROFILE_2);
 	assert_int_equal(supervise_init(&m, &cm, 0x101, false, false, 8, TIMEOUT_US, 3), 0);
 	assert_true(supervise_deadline(&m) == INT64_MAX); /* nothing yet: nothing to time out */
 	assert_false(supervise_poll(&m, t));
