@@ -91,7 +91,9 @@ void candump_reader_init(struct candump_reader *r, FILE *f, const char *name);
  * go on with the next line), -EIO on a read error. */
 int candump_read_line(struct candump_reader *r, const char **ret_line, size_t *ret_len);
 
-/* The next line that holds a frame, skipping the lines candump_parse skips:
+/* The next line that holds a frame, skipping the lines candump_parse skips
+ * (the daemon reads line by line to count every kind of line; this is the
+ * reader for the library's other users: the tests, the HIL player):
  * 1 with *ret, 0 at end of file, or a negative errno with *err naming the
  * reader's file, the line and the column (the reader can go on with the
  * next line). err may be NULL. */

@@ -100,7 +100,9 @@ void canio_close(struct canio *c);
  * ("the kernel has no CAN support ..." for -EAFNOSUPPORT). Never NULL. */
 const char *canio_strerror(int err);
 
-/* Decodes an error frame's class (f->id) and controller bits (f->data[1]). */
+/* Decodes an error frame's class (f->id) and controller bits (f->data[1]);
+ * canio_recv does it for every error frame (canio_rx.bus_error). Public so
+ * that test_canio can check the decoding without a CAN socket. */
 void canio_decode_error(const struct canframe *f, struct canio_bus_error *ret);
 
 #endif

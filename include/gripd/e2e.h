@@ -20,6 +20,14 @@
  * The profile checks are stateless (CRC, length, counter range) and return
  * the counter; the counter's sequence is judged by struct e2e_alive, one
  * per message, so that the same supervisor serves every profile.
+ *
+ * gripd's own code goes through the dispatch by profile (struct
+ * e2e_protection, e2e_check, e2e_protect) and the alive counter. The CRCs,
+ * each profile's validate/protect/check, e2e_alive_status_name and
+ * e2e_alive_usable are public all the same: they are the E2E API of the
+ * installed libgripd, and test_e2e checks each one on its own against
+ * known answers (the AUTOSAR CRC library's check values, real VW MQB
+ * frames, the real RAV4 log).
  */
 
 /* Raw register updates, for chaining; the named functions apply init/xorout. */
@@ -40,8 +48,6 @@ enum e2e_status {
 	E2E_STATUS_X_MAX,
 	E2E_STATUS_INVALID = -1 /* the configuration is invalid */
 };
-
-const char *e2e_status_name(enum e2e_status s);
 
 /* ---- Profile 1: CRC-8 SAE J1850 (net init 0x00, no xorout) over the data
  * id byte(s) and then every payload byte but the CRC byte; 4-bit counter
@@ -84,7 +90,6 @@ struct e2e_p2_config {
 /* Fills a configuration whose data id does not depend on the counter. */
 void e2e_p2_config_single(struct e2e_p2_config *cfg, uint8_t data_id, uint8_t len);
 int e2e_p2_validate(const struct e2e_p2_config *cfg);
-uint8_t e2e_p2_crc(const struct e2e_p2_config *cfg, const uint8_t *data, uint8_t counter);
 int e2e_p2_protect(const struct e2e_p2_config *cfg, uint8_t *data, size_t len, uint8_t counter);
 enum e2e_status e2e_p2_check(const struct e2e_p2_config *cfg, const uint8_t *data, size_t len,
 			     uint8_t *ret_counter);

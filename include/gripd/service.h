@@ -226,10 +226,6 @@ int64_t service_next_deadline(const struct service *s);
 
 const struct service_counters *service_counters(const struct service *s);
 
-/* The index in s->msgs of the supervised message frame f belongs to (same
- * id, same standard/extended kind), or -1 if none. */
-int service_find_msg(const struct service *s, const struct canframe *f);
-
 /* Every counter, one line per message and input ("ESP_02: frames=.. crc=..")
  * and, when any value was clamped to its field, one line naming each such
  * signal ("saturated: GRIPD_SS_MU=35091 ..."),

@@ -64,25 +64,6 @@ uint16_t e2e_crc16_ccitt_false(const uint8_t *data, size_t len)
 	return e2e_crc16_ccitt_update(0xFFFFu, data, len);
 }
 
-const char *e2e_status_name(enum e2e_status s)
-{
-	switch (s) {
-	case E2E_OK:
-		return "ok";
-	case E2E_WRONG_CRC:
-		return "wrong CRC";
-	case E2E_WRONG_LENGTH:
-		return "wrong length";
-	case E2E_BAD_COUNTER:
-		return "bad counter";
-	case E2E_STATUS_INVALID:
-		return "invalid configuration";
-	case E2E_STATUS_X_MAX:
-		break;
-	}
-	return "(invalid)";
-}
-
 /* ---- nibbles at bit offsets (a multiple of 4; bit 0 = LSB of byte 0) */
 
 static uint8_t get_nibble(const uint8_t *data, unsigned offset_bits)
@@ -201,7 +182,7 @@ int e2e_p2_validate(const struct e2e_p2_config *cfg)
 	return cfg->len >= 2 && cfg->len <= 64 ? 0 : -EINVAL;
 }
 
-uint8_t e2e_p2_crc(const struct e2e_p2_config *cfg, const uint8_t *data, uint8_t counter)
+static uint8_t p2_crc(const struct e2e_p2_config *cfg, const uint8_t *data, uint8_t counter)
 {
 	uint8_t reg = e2e_crc8h2f_update(0xFFu, data + 1, cfg->len - 1u);
 
@@ -214,7 +195,7 @@ int e2e_p2_protect(const struct e2e_p2_config *cfg, uint8_t *data, size_t len, u
 	if (e2e_p2_validate(cfg) < 0 || len != cfg->len || counter >= E2E_P2_COUNTER_MOD)
 		return -EINVAL;
 	put_nibble(data, 8, counter);
-	data[0] = e2e_p2_crc(cfg, data, counter);
+	data[0] = p2_crc(cfg, data, counter);
 	return 0;
 }
 
@@ -228,7 +209,7 @@ enum e2e_status e2e_p2_check(const struct e2e_p2_config *cfg, const uint8_t *dat
 	if (len != cfg->len)
 		return E2E_WRONG_LENGTH;
 	counter = get_nibble(data, 8);
-	if (data[0] != e2e_p2_crc(cfg, data, counter))
+	if (data[0] != p2_crc(cfg, data, counter))
 		return E2E_WRONG_CRC;
 	if (ret_counter)
 		*ret_counter = counter;

@@ -388,7 +388,9 @@ int service_init(struct service *s, const struct gripd_config *c, const struct d
 
 /* --- run time --------------------------------------------------------------------- */
 
-int service_find_msg(const struct service *s, const struct canframe *f)
+/* The index in s->msgs of the supervised message frame f belongs to (same
+ * id, same standard/extended kind), or -1 if none. */
+static int find_msg(const struct service *s, const struct canframe *f)
 {
 	bool extended = (f->flags & CANFRAME_EXTENDED) != 0;
 	int i;
@@ -794,7 +796,7 @@ int service_on_frame(struct service *s, const struct canframe *f, int64_t t_us,
 	res.n_channels = 0;
 	s->n.frames++;
 	if (!(f->flags & CANFRAME_ERROR))
-		res.msg = service_find_msg(s, f);
+		res.msg = find_msg(s, f);
 	clock_advance(s, t_us, res.msg >= 0);
 	if (f->flags & CANFRAME_ERROR) {
 		s->n.error_frames++;

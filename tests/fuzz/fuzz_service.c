@@ -145,6 +145,18 @@ static void check_out(const struct service_out *out, int n, const char *call)
 	}
 }
 
+/* The index in svc.msgs of the message frame f belongs to, or -1. */
+static int msg_of(const struct canframe *f)
+{
+	int i;
+
+	for (i = 0; i < svc.n_msgs; i++)
+		if (svc.msgs[i].sup.id == f->id &&
+		    svc.msgs[i].sup.extended == ((f->flags & CANFRAME_EXTENDED) != 0))
+			return i;
+	return -1;
+}
+
 /* Protect a payload as its message's profile says, with the next counter. */
 static void protect(int mi, struct canframe *f)
 {
@@ -244,7 +256,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		f.time_us = t > 0 ? (uint64_t)t : 0u;
 		if (flags & 4u) {
 			if (mi < 0)
-				mi = service_find_msg(&svc, &f);
+				mi = msg_of(&f);
 			if (mi >= 0)
 				protect(mi, &f);
 		}

@@ -37,6 +37,18 @@ struct cycle {
 	struct service_out out;
 };
 
+/* The index in svc.msgs of the message frame f belongs to, or -1. */
+static int msg_of(const struct canframe *f)
+{
+	int i;
+
+	for (i = 0; i < svc.n_msgs; i++)
+		if (svc.msgs[i].sup.id == f->id &&
+		    svc.msgs[i].sup.extended == ((f->flags & CANFRAME_EXTENDED) != 0))
+			return i;
+	return -1;
+}
+
 /* What service_on_frame said of the last frame on_frame gave it. */
 static struct service_frame_result said;
 
@@ -333,7 +345,7 @@ static void test_short_frame(void **state)
 	e.ws_kmh[0] = 71.4;
 	make_str(&e, &f);
 	on_frame(&f, &out);
-	assert_said(service_find_msg(&svc, &f), SUPERVISE_OK, INPUTS_OK);
+	assert_said(msg_of(&f), SUPERVISE_OK, INPUTS_OK);
 	make_dyn(&e, &f);
 	assert_int_equal(on_frame(&f, &out), N_OUT);
 	e.t_us += CYCLE_US;
@@ -461,7 +473,7 @@ static void test_not_available_and_qualifier(void **state)
 	/* the other wheels of the same frame are fine */
 	assert_int_equal(svc.channels[CONFIG_IN_WHEEL_SPEED_FR].n.not_available, 0);
 	/* ... and the frame's result says which value was refused, and why */
-	assert_int_equal(said.msg, service_find_msg(&svc, &f));
+	assert_int_equal(said.msg, msg_of(&f));
 	assert_int_equal(said.verdict, SUPERVISE_OK);
 	for (i = 0; i < said.n_channels; i++)
 		assert_int_equal(said.channel[i],
