@@ -20,6 +20,14 @@
  * The profile checks are stateless (CRC, length, counter range) and return
  * the counter; the counter's sequence is judged by struct e2e_alive, one
  * per message, so that the same supervisor serves every profile.
+ *
+ * gripd's own code goes through the dispatch by profile (struct
+ * e2e_protection, e2e_check, e2e_protect) and the alive counter. The CRCs,
+ * each profile's validate/protect/check, e2e_alive_status_name and
+ * e2e_alive_usable are public all the same: they are the E2E API of the
+ * installed libgripd, and test_e2e checks each one on its own against
+ * known answers (the AUTOSAR CRC library's check values, real VW MQB
+ * frames, the real RAV4 log).
  */
 
 /* Raw register updates, for chaining; the named functions apply init/xorout. */
@@ -40,8 +48,6 @@ enum e2e_status {
 	E2E_STATUS_X_MAX,
 	E2E_STATUS_INVALID = -1 /* the configuration is invalid */
 };
-
-const char *e2e_status_name(enum e2e_status s);
 
 /* ---- Profile 1: CRC-8 SAE J1850 (net init 0x00, no xorout) over the data
  * id byte(s) and then every payload byte but the CRC byte; 4-bit counter
@@ -84,7 +90,6 @@ struct e2e_p2_config {
 /* Fills a configuration whose data id does not depend on the counter. */
 void e2e_p2_config_single(struct e2e_p2_config *cfg, uint8_t data_id, uint8_t len);
 int e2e_p2_validate(const struct e2e_p2_config *cfg);
-uint8_t e2e_p2_crc(const struct e2e_p2_config *cfg, const uint8_t *data, uint8_t counter);
 int e2e_p2_protect(const struct e2e_p2_config *cfg, uint8_t *data, size_t len, uint8_t counter);
 enum e2e_status e2e_p2_check(const struct e2e_p2_config *cfg, const uint8_t *data, size_t len,
 			     uint8_t *ret_counter);
@@ -111,13 +116,13 @@ uint8_t e2e_toyota_checksum(uint16_t id, const uint8_t *data, size_t len);
 int e2e_toyota_protect(uint16_t id, uint8_t *data, size_t len);
 enum e2e_status e2e_toyota_check(uint16_t id, const uint8_t *data, size_t len);
 
-/* ---- One message's protection, as a configuration names it. */
+/* ---- One message's protection, as a configuration names it (E2E=). */
 enum e2e_profile {
 	E2E_PROFILE_NONE,
-	E2E_PROFILE_1,
-	E2E_PROFILE_2,
-	E2E_PROFILE_5,
-	E2E_PROFILE_TOYOTA, /* checksum only, no counter */
+	E2E_PROFILE_1,      /* CRC-8 SAE J1850 in byte 0, 4-bit counter low nibble of byte 1 */
+	E2E_PROFILE_2,      /* CRC8H2F in byte 0, counter low nibble of byte 1, data-ID byte */
+	E2E_PROFILE_5,      /* CRC-16 in bytes 0-1, 8-bit counter in byte 2 */
+	E2E_PROFILE_TOYOTA, /* byte-sum checksum in the last byte, no counter */
 	E2E_PROFILE_X_MAX,
 	E2E_PROFILE_INVALID = -1
 };
@@ -131,8 +136,10 @@ struct e2e_protection {
 	};
 };
 
-/* "none", "p1", "p2", "p5", "toyota" (what a configuration file says). */
+/* "none", "profile1", "profile2", "profile5", "toyota": what a configuration
+ * file says (E2E=); "(invalid)" for anything else. */
 const char *e2e_profile_name(enum e2e_profile p);
+/* The profile of a name above, in any case; E2E_PROFILE_INVALID if none. */
 enum e2e_profile e2e_profile_from_name(const char *name);
 /* The counter's modulus (15, 16, 256), or 0 for a profile without a counter. */
 unsigned e2e_profile_counter_modulus(enum e2e_profile p);
