@@ -46,6 +46,16 @@ static int64_t probe_now_us(void)
 	return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
 }
 
+/* CLOCK_REALTIME less CLOCK_MONOTONIC, us: constant unless the wall clock
+ * was stepped (a guest that sets its clock from the host while booting). */
+static int64_t probe_wall_offset_us(void)
+{
+	struct timespec m;
+
+	clock_gettime(CLOCK_MONOTONIC, &m);
+	return probe_now_us() - ((int64_t)m.tv_sec * 1000000 + m.tv_nsec / 1000);
+}
+
 static int probe_open(int ifindex, const char *ifname)
 {
 	struct sockaddr_can addr;
@@ -204,8 +214,8 @@ static int probe_filter_cases(int tx, int rx)
 	const size_t ncases = sizeof(cases) / sizeof(cases[0]);
 	size_t i, want = 0, delivered = 0, held = 0;
 	struct probe_rx r;
-	int64_t t_first = probe_now_us(), prev_us = 0;
-	int got;
+	int64_t t_first = probe_now_us(), prev_us = 0, offset0 = probe_wall_offset_us();
+	int got, stamps_judged = 1;
 	char msg[160];
 
 	for (i = 0; i < ncases; i++)
@@ -228,10 +238,24 @@ static int probe_filter_cases(int tx, int rx)
 			probe_fail(msg);
 			continue;
 		}
-		if (r.kernel_us < t_first || r.kernel_us < prev_us || r.kernel_us > probe_now_us()) {
-			snprintf(msg, sizeof(msg), "%s: kernel timestamp %" PRId64 " us outside the send window or not monotonic",
-			         cases[i].what, r.kernel_us);
-			probe_fail(msg);
+		if (stamps_judged &&
+		    (r.kernel_us < t_first || r.kernel_us < prev_us || r.kernel_us > probe_now_us())) {
+			int64_t step = probe_wall_offset_us() - offset0;
+
+			/* a wall clock stepped by more than 1 ms during the round
+			 * (a guest setting its clock while it boots) moves the
+			 * window, not the kernel's stamps: said, and the rest of
+			 * this round's stamps not judged (the latency rounds
+			 * below judge them again) */
+			if (step > 1000 || step < -1000) {
+				printf("vcan_probe: %s: the wall clock was stepped by %" PRId64
+				       " us during the round; its stamps are not judged\n", cases[i].what, step);
+				stamps_judged = 0;
+			} else {
+				snprintf(msg, sizeof(msg), "%s: kernel timestamp %" PRId64 " us outside the send window or not monotonic",
+				         cases[i].what, r.kernel_us);
+				probe_fail(msg);
+			}
 		}
 		prev_us = r.kernel_us;
 		delivered++;
