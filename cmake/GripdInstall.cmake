@@ -103,9 +103,17 @@ endif()
 # the scalar type (GRIPD_REAL) changes it too. A shared library with a
 # versioned soname would promise a stability that 0.x does not keep; a
 # program links the copy it was compiled against.
-install(TARGETS gripd_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/gripd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.h")
+#
+# One archive, not one per layer: libgripd.a (target gripd_all, src/) holds
+# the objects of gripd_base, gripd_core, gripd_can and gripd_service, so an
+# embedder's link line stays -lgripd and no order of four archives can go
+# wrong. The layers are a rule of gripd's own build, not of its users: their
+# header folders (include/<layer>/gripd/) merge into one includedir/gripd/.
+install(TARGETS gripd_all ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+foreach(_gripd_layer base core can service)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/${_gripd_layer}/gripd
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+endforeach()
 # ${prefix}-relative paths where GNUInstallDirs gives relative ones, so that
 # PKG_CONFIG_SYSROOT_DIR works on a DESTDIR staging tree.
 foreach(_gripd_pc_dir LIBDIR INCLUDEDIR)
@@ -115,7 +123,7 @@ foreach(_gripd_pc_dir LIBDIR INCLUDEDIR)
     set(GRIPD_PC_${_gripd_pc_dir} "\${prefix}/${CMAKE_INSTALL_${_gripd_pc_dir}}")
   endif()
 endforeach()
-# The headers' scalar type must be the library's (include/gripd/real.h).
+# The headers' scalar type must be the library's (include/core/gripd/real.h).
 if(GRIPD_REAL STREQUAL "float")
   set(GRIPD_PC_CFLAGS " -DGRIPD_REAL_FLOAT=1")
 else()

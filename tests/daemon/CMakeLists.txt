@@ -240,7 +240,7 @@ if(NOT GRIPD_SANITIZE AND TARGET gripsim_lib AND EXISTS ${PROJECT_SOURCE_DIR}/te
   target_link_libraries(gripd_static PRIVATE gripd_daemon)
   target_link_options(gripd_static PRIVATE -static)
   add_executable(gripsim_static ${PROJECT_SOURCE_DIR}/sim/gripsim.c)
-  target_link_libraries(gripsim_static PRIVATE gripsim_lib)
+  target_link_libraries(gripsim_static PRIVATE gripsim_lib gripd_version)
   target_link_options(gripsim_static PRIVATE -static)
   add_executable(vcan_record vcan_record.c)
   target_link_libraries(vcan_record PRIVATE gripd_lib)

@@ -47,7 +47,8 @@ for f in "$src"/conf/*.conf; do expect+=("/usr/share/gripd/conf/$(basename "$f")
 multiarch=$(${CC:-cc} -print-multiarch 2>/dev/null || true)
 if [ -f /etc/debian_version ] && [ -n "$multiarch" ]; then libdir=/usr/lib/$multiarch; else libdir=/usr/lib; fi
 expect+=("$libdir/libgripd.a" "$libdir/pkgconfig/gripd.pc")
-for f in "$src"/include/gripd/*.h; do expect+=("/usr/include/gripd/$(basename "$f")"); done
+# every layer's headers (include/<layer>/gripd/) in the one /usr/include/gripd
+for f in "$src"/include/*/gripd/*.h; do expect+=("/usr/include/gripd/$(basename "$f")"); done
 expect+=(
 	/etc/gripd/gripd.conf.example
 	"$unitdir/gripd.service"
@@ -124,6 +125,24 @@ if [ -f "$ex" ]; then
 		fi
 		"$stage/usr/sbin/gripd" --version | grep -q '^gripd [0-9]' || bad "gripd --version prints no version"
 	fi
+fi
+
+# Two layers must not ship a header of the same name: the merged folder would
+# keep only one of them.
+dups=$(for f in "$src"/include/*/gripd/*.h; do basename "$f"; done | sort | uniq -d)
+[ -z "$dups" ] || bad "headers of the same name in two layers' include/<layer>/gripd/: $dups"
+
+# libgripd.a is the whole library: an object of every source of every layer
+# (src/base, src/core, src/can, src/service), as an embedder linked before
+# the layers were separate archives.
+lib=$stage$libdir/libgripd.a
+if [ -f "$lib" ]; then
+	members=$(ar t "$lib")
+	for f in "$src"/src/base/*.c "$src"/src/core/*.c "$src"/src/can/*.c "$src"/src/service/*.c; do
+		o=$(basename "$f").o
+		grep -qx "$o" <<<"$members" || bad "libgripd.a has no $o (from ${f#"$src"/})"
+	done
+	echo "install-check: ok libgripd.a holds $(wc -l <<<"$members") objects of the four layers"
 fi
 
 # gripd.pc names the installed folders and this build's scalar type.

@@ -31,11 +31,11 @@ target_compile_definitions(gripd_fuzz_common PRIVATE
 # The observer's harness in float as well, from the core's sources alone
 # (the core knows nothing of CAN, so it needs nothing else).
 if(GRIPD_FUZZ AND GRIPD_REAL STREQUAL "double")
-  file(GLOB core_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/*.c)
+  get_target_property(core_sources gripd_core SOURCES)
   add_library(gripd_fuzz_core_float STATIC ${core_sources})
-  target_include_directories(gripd_fuzz_core_float PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_include_directories(gripd_fuzz_core_float PUBLIC ${PROJECT_SOURCE_DIR}/include/core)
   target_compile_definitions(gripd_fuzz_core_float PUBLIC GRIPD_REAL_FLOAT=1)
-  target_link_libraries(gripd_fuzz_core_float PUBLIC gripd_build m)
+  target_link_libraries(gripd_fuzz_core_float PUBLIC gripd_base gripd_build m)
 endif()
 
 set(GRIPD_FUZZ_TARGETS dbc config candump service observer codec)

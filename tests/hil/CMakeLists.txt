@@ -24,10 +24,32 @@ function(hil_static_flags t)
   target_link_options(${t} PRIVATE -static)
 endfunction()
 
-# libgripd again, static-link ready (the same sources and definitions).
-get_target_property(lib_sources gripd_lib SOURCES)
+# hil_sources(TARGET VAR): TARGET's sources with absolute paths (a target
+# lists them relative to its own folder).
+function(hil_sources t var)
+  get_target_property(srcs ${t} SOURCES)
+  get_target_property(dir ${t} SOURCE_DIR)
+  set(out "")
+  foreach(s IN LISTS srcs)
+    if(NOT IS_ABSOLUTE "${s}")
+      set(s ${dir}/${s})
+    endif()
+    list(APPEND out ${s})
+  endforeach()
+  set(${var} ${out} PARENT_SCOPE)
+endfunction()
+
+# libgripd again, static-link ready (the same sources and definitions; the
+# layers' rule is checked by the normal targets, tests/layers).
+set(lib_sources "")
+set(lib_includes "")
+foreach(layer base core can service)
+  hil_sources(gripd_${layer} layer_sources)
+  list(APPEND lib_sources ${layer_sources})
+  list(APPEND lib_includes ${PROJECT_SOURCE_DIR}/include/${layer})
+endforeach()
 add_library(hil_gripd_lib STATIC ${lib_sources})
-target_include_directories(hil_gripd_lib PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(hil_gripd_lib PUBLIC ${lib_includes})
 target_link_libraries(hil_gripd_lib PUBLIC gripd_warnings m)
 target_compile_definitions(hil_gripd_lib PUBLIC _GNU_SOURCE GRIPD_VERSION="${PROJECT_VERSION}")
 if(GRIPD_REAL STREQUAL "float")
@@ -35,7 +57,7 @@ if(GRIPD_REAL STREQUAL "float")
 endif()
 
 # gripd, static.
-get_target_property(daemon_sources gripd_daemon SOURCES)
+hil_sources(gripd_daemon daemon_sources)
 get_target_property(daemon_defs gripd_daemon COMPILE_DEFINITIONS)
 add_executable(hil_gripd ${daemon_sources} ${PROJECT_SOURCE_DIR}/src/daemon/main.c)
 target_include_directories(hil_gripd PRIVATE ${PROJECT_SOURCE_DIR}/src/daemon)
@@ -44,7 +66,7 @@ target_link_libraries(hil_gripd PRIVATE hil_gripd_lib)
 hil_static_flags(hil_gripd)
 
 # gripsim, static.
-get_target_property(sim_sources gripsim_lib SOURCES)
+hil_sources(gripsim_lib sim_sources)
 get_target_property(sim_defs gripsim_lib COMPILE_DEFINITIONS)
 add_executable(hil_gripsim ${sim_sources} ${PROJECT_SOURCE_DIR}/sim/gripsim.c)
 target_include_directories(hil_gripsim PRIVATE ${PROJECT_SOURCE_DIR}/sim)
