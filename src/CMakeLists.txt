@@ -2,19 +2,20 @@
 # A layer sees its own headers and those of the layers below it, nothing else:
 # the include path enforces what STYLE.md says (tests/layers checks it).
 #
-#   service   config_, supervise_, service_, ...: what the daemon wires together
-#      |  \
-#   core   can      core: la_, ukf_, vehicle_, observer_ (no CAN, no files, no
-#      |  /               clocks; built in GRIPD_REAL, double or float)
-#   base            can: dbc_, codec_, e2e_, candump_, canio_ (no vehicles)
-#                   base: diag_, ini_ (below every layer)
+#        service     config_, supervise_, service_, ...: what the daemon wires together
+#        /     \
+#     core     can   core: la_, ukf_, vehicle_, observer_ (no CAN, no files, no
+#        \     /           clocks; built in GRIPD_REAL, double or float)
+#         base       can: dbc_, codec_, e2e_, candump_, canio_ (no vehicles)
+#                    base: diag_, ini_ (below every layer)
 #
 # The headers keep their #include "gripd/x.h" names: include/<layer>/gripd/x.h.
 # gripd_lib is every layer together, for the programs and tests that embed
 # the whole library.
 
 # gripd_layer(NAME SOURCES...): the static library gripd_NAME of the sources
-# in src/NAME/, publishing include/NAME.
+# in src/NAME/, publishing include/NAME. The sources are kept as absolute
+# paths: tests/fuzz and tests/hil rebuild them from the SOURCES property.
 function(gripd_layer name)
   list(TRANSFORM ARGN PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${name}/)
   add_library(gripd_${name} STATIC ${ARGN})
