@@ -74,26 +74,24 @@ install(FILES ${GRIPD_INSTALL_CONFS} DESTINATION ${CMAKE_INSTALL_DATADIR}/gripd/
 # The example in sysconfdir is the configuration for gripd's own DBC (the one
 # gripsim speaks), with the DBC paths made absolute: it is read from
 # /etc/gripd, where ../dbc would mean nothing.
-if(EXISTS ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf)
-  file(READ ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf _gripd_example)
-  string(REPLACE "=../dbc/" "=${CMAKE_INSTALL_FULL_DATADIR}/gripd/dbc/" _gripd_example
-         "${_gripd_example}")
-  string(REPLACE "# Relative paths are resolved against this file's folder.\n"
-         "# Relative paths would be resolved against this file's folder.\n"
-         _gripd_example "${_gripd_example}")
-  file(WRITE ${PROJECT_BINARY_DIR}/conf/gripd.conf.example.tmp
-       "# Example gripd configuration: copy to gripd.conf beside it and adapt.\n"
-       "# Installed by gripd ${PROJECT_VERSION}; the original is conf/gripd-sim.conf.\n"
+file(READ ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf _gripd_example)
+string(REPLACE "=../dbc/" "=${CMAKE_INSTALL_FULL_DATADIR}/gripd/dbc/" _gripd_example
        "${_gripd_example}")
-  configure_file(${PROJECT_BINARY_DIR}/conf/gripd.conf.example.tmp
-                 ${PROJECT_BINARY_DIR}/conf/gripd.conf.example COPYONLY)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-               ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf)
-  # FULL: GNUInstallDirs maps sysconfdir to /etc (prefix /usr) only in the
-  # FULL form; the relative one would install into /usr/etc.
-  install(FILES ${PROJECT_BINARY_DIR}/conf/gripd.conf.example
-          DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/gripd)
-endif()
+string(REPLACE "# Relative paths are resolved against this file's folder.\n"
+       "# Relative paths would be resolved against this file's folder.\n"
+       _gripd_example "${_gripd_example}")
+file(WRITE ${PROJECT_BINARY_DIR}/conf/gripd.conf.example.tmp
+     "# Example gripd configuration: copy to gripd.conf beside it and adapt.\n"
+     "# Installed by gripd ${PROJECT_VERSION}; the original is conf/gripd-sim.conf.\n"
+     "${_gripd_example}")
+configure_file(${PROJECT_BINARY_DIR}/conf/gripd.conf.example.tmp
+               ${PROJECT_BINARY_DIR}/conf/gripd.conf.example COPYONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/conf/gripd-sim.conf)
+# FULL: GNUInstallDirs maps sysconfdir to /etc (prefix /usr) only in the
+# FULL form; the relative one would install into /usr/etc.
+install(FILES ${PROJECT_BINARY_DIR}/conf/gripd.conf.example
+        DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/gripd)
 
 # --- the library, for programs that embed the estimator -----------------------
 # libgripd.a, its public headers and gripd.pc:
@@ -138,11 +136,9 @@ install(FILES ${PROJECT_BINARY_DIR}/gripd.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}
 
 # --- manual pages ---------------------------------------------------------------
 foreach(_gripd_page gripd.8 gripd.conf.5 gripsim.1)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/docs/man/${_gripd_page})
-    string(REGEX REPLACE ".*\\.([0-9])$" "\\1" _gripd_section ${_gripd_page})
-    install(FILES ${PROJECT_SOURCE_DIR}/docs/man/${_gripd_page}
-            DESTINATION ${CMAKE_INSTALL_MANDIR}/man${_gripd_section})
-  endif()
+  string(REGEX REPLACE ".*\\.([0-9])$" "\\1" _gripd_section ${_gripd_page})
+  install(FILES ${PROJECT_SOURCE_DIR}/docs/man/${_gripd_page}
+          DESTINATION ${CMAKE_INSTALL_MANDIR}/man${_gripd_section})
 endforeach()
 
 # What the programs' own rules install, for the install test.

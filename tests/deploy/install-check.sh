@@ -58,7 +58,7 @@ expect+=(
 	/usr/share/doc/gripd/examples/realtime.conf.example
 )
 for page in gripd.8 gripd.conf.5 gripsim.1; do
-	[ ! -f "$src/docs/man/$page" ] || expect+=("/usr/share/man/man${page##*.}/$page")
+	expect+=("/usr/share/man/man${page##*.}/$page")
 done
 
 for f in "${expect[@]}"; do
