@@ -9,7 +9,7 @@ set(GRIPD_REAL "double" CACHE STRING "Scalar type of the estimator core: double 
 set_property(CACHE GRIPD_REAL PROPERTY STRINGS double float)
 option(GRIPD_WERROR "Treat compiler warnings as errors" OFF)
 option(GRIPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(GRIPD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, with GRIPD_SANITIZE)" OFF)
+option(GRIPD_FUZZ "Build the libFuzzer targets of tests/tools/fuzz (clang, with GRIPD_SANITIZE)" OFF)
 option(GRIPD_BUILD_TESTS "Build the test suite" ON)
 set(GRIPD_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder beside the clone (real-car data used by the tests)")

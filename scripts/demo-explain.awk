@@ -1,4 +1,4 @@
-# Explains the accuracy table of tests/accuracy/evaluate.py's "table" mode for
+# Explains the accuracy table of tests/sim/accuracy/evaluate.py's "table" mode for
 # a first-time reader (scripts/demo.sh pipes it through this): what each line
 # means, and whether the figure is good or bad. The lines themselves pass
 # through unchanged, so that they can be compared with the README's.

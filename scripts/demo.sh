@@ -27,8 +27,8 @@ cmake --build "$dir" -j "$(nproc)" --target gripd gripsim >"$dir.build.log" 2>&1
 	{ tail -n 60 "$dir.build.log"; exit 1; }
 say "4/4 simulating the chicane, running it through gripd offline, decoding the estimates (a few seconds)"
 echo
-"$venv/bin/python" "$top/tests/accuracy/evaluate.py" table \
+"$venv/bin/python" "$top/tests/sim/accuracy/evaluate.py" table \
 	--gripd "$dir/src/daemon/gripd" --gripsim "$dir/sim/gripsim" \
 	--dbc "$top/dbc/gripd.dbc" --base-conf "$top/conf/gripd-sim.conf" \
-	--nominal "$top/tests/accuracy/nominal.conf" --scenario chicane60 |
+	--nominal "$top/tests/sim/accuracy/nominal.conf" --scenario chicane60 |
 	awk -f "$top/scripts/demo-explain.awk"

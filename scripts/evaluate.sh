@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # gripd's accuracy evaluation (issue 5): every gripsim scenario through gripd's
-# offline mode with the nominal parameters (tests/accuracy/nominal.conf),
+# offline mode with the nominal parameters (tests/sim/accuracy/nominal.conf),
 # decoded and compared with the truth; writes docs/accuracy/report.md (its
 # first screen: the headline figures against the paper's Table I and the
 # targets) and one figure per scenario (docs/accuracy/<scenario>.png and
@@ -8,7 +8,7 @@
 # model-option study.  Nothing in the report is written by hand: run this
 # again after a change of the core.  Installs what is missing (as root).
 # Usage: scripts/evaluate.sh [--baseline] [build-dir]
-#   --baseline   regenerate tests/accuracy/baseline-{double,float}.txt and
+#   --baseline   regenerate tests/sim/accuracy/baseline-{double,float}.txt and
 #                targets-{double,float}.txt instead
 #                (review the diff like a golden output)
 # Build folders: build-dir (default ./build/eval) and build-dir-float.
@@ -35,20 +35,20 @@ for real in double float; do
 done
 
 common=(--gripsim "$dir/sim/gripsim" --dbc "$top/dbc/gripd.dbc"
-	--base-conf "$top/conf/gripd-sim.conf" --nominal "$top/tests/accuracy/nominal.conf")
-ev="$top/tests/accuracy/evaluate.py"
+	--base-conf "$top/conf/gripd-sim.conf" --nominal "$top/tests/sim/accuracy/nominal.conf")
+ev="$top/tests/sim/accuracy/evaluate.py"
 if [ "$mode" = baseline ]; then
 	"$venv/bin/python" "$ev" baseline "${common[@]}" --gripd "$dir/src/daemon/gripd" \
-		--baseline "$top/tests/accuracy/baseline-double.txt"
+		--baseline "$top/tests/sim/accuracy/baseline-double.txt"
 	"$venv/bin/python" "$ev" baseline "${common[@]}" --gripd "$dir-float/src/daemon/gripd" \
-		--baseline "$top/tests/accuracy/baseline-float.txt"
+		--baseline "$top/tests/sim/accuracy/baseline-float.txt"
 	"$venv/bin/python" "$ev" targets-baseline "${common[@]}" --gripd "$dir/src/daemon/gripd" \
-		--baseline "$top/tests/accuracy/targets-double.txt"
+		--baseline "$top/tests/sim/accuracy/targets-double.txt"
 	"$venv/bin/python" "$ev" targets-baseline "${common[@]}" --gripd "$dir-float/src/daemon/gripd" \
-		--baseline "$top/tests/accuracy/targets-float.txt"
+		--baseline "$top/tests/sim/accuracy/targets-float.txt"
 	exit 0
 fi
 exec "$venv/bin/python" "$ev" report "${common[@]}" --gripd "$dir/src/daemon/gripd" \
 	--gripd-float "$dir-float/src/daemon/gripd" --outdir "$top/docs/accuracy" \
-	--plots --sweep --options --seeds 8 --closing "$top/tests/accuracy/closing.md" \
+	--plots --sweep --options --seeds 8 --closing "$top/tests/sim/accuracy/closing.md" \
 	--build-note "double and float, Release (gcc $(gcc -dumpversion))"

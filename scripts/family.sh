@@ -5,7 +5,7 @@
 # --state); writes docs/accuracy/family.md and its PNGs.  Installs what is
 # missing (as root).
 # Usage: scripts/family.sh [--write] [build-dir]
-#   --write   regenerate tests/accuracy/targets-family-{double,float}.txt (the
+#   --write   regenerate tests/sim/accuracy/targets-family-{double,float}.txt (the
 #             small family of the ctest accuracy_family) instead; review the diff
 # Build folders: build-dir (default ./build/family) and build-dir-float.
 set -euo pipefail
@@ -34,16 +34,16 @@ for real in "${reals[@]}"; do
 done
 
 common=(--gripsim "$dir/sim/gripsim" --dbc "$top/dbc/gripd.dbc"
-	--base-conf "$top/conf/gripd-sim.conf" --nominal "$top/tests/accuracy/nominal.conf")
-fam="$top/tests/accuracy/family.py"
+	--base-conf "$top/conf/gripd-sim.conf" --nominal "$top/tests/sim/accuracy/nominal.conf")
+fam="$top/tests/sim/accuracy/family.py"
 if [ "$mode" = write ]; then
-	# the same small family as tests/accuracy/CMakeLists.txt's accuracy_family
+	# the same small family as tests/sim/accuracy/CMakeLists.txt's accuracy_family
 	small=(--cars 8 --seed 11 --workers 2
 		--scenarios ordinary-dry chicane60 sine-snow mu-step chicane60-glitch)
 	"$venv/bin/python" "$fam" write "${common[@]}" "${small[@]}" --gripd "$dir/src/daemon/gripd" \
-		--targets "$top/tests/accuracy/targets-family-double.txt"
+		--targets "$top/tests/sim/accuracy/targets-family-double.txt"
 	"$venv/bin/python" "$fam" write "${common[@]}" "${small[@]}" --gripd "$dir-float/src/daemon/gripd" \
-		--targets "$top/tests/accuracy/targets-family-float.txt"
+		--targets "$top/tests/sim/accuracy/targets-family-float.txt"
 	exit 0
 fi
 exec "$venv/bin/python" "$fam" report "${common[@]}" --gripd "$dir/src/daemon/gripd" \

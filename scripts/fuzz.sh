@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds gripd's libFuzzer targets (clang, ASan+UBSan, tests/fuzz) and runs a
+# Builds gripd's libFuzzer targets (clang, ASan+UBSan, tests/tools/fuzz) and runs a
 # campaign: each target for a fixed time from the committed seed corpus and a
 # local corpus outside git that keeps what earlier campaigns found, then
 # prints per target: executions, exec/s, coverage (libFuzzer's cov: and ft:),
@@ -82,7 +82,7 @@ fi
 # one target: libFuzzer writes new inputs into the first corpus folder (the
 # local one) and reads the committed seeds from the second; a finding stops it
 run_one() {
-	local t=$1 dir=$corpus/$1 seeds=$top/tests/fuzz/corpus/${1%_float} rc=0
+	local t=$1 dir=$corpus/$1 seeds=$top/tests/tools/fuzz/corpus/${1%_float} rc=0
 	mkdir -p "$dir" "$out/$t"
 	# The DBC seeds run to 127 KB (VW MQB), the service's and the observer's
 	# to 10-15 KB (seconds of frames or steps): mutating inputs that long
@@ -95,13 +95,13 @@ run_one() {
 	esac
 	# UBSan and ASan stop at the first report, and LeakSanitizer runs at exit
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-		nice -n 19 "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+		nice -n 19 "$build/tests/tools/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
 		-print_final_stats=1 "${max_len[@]}" -artifact_prefix="$out/$t/" "$dir" "$seeds" >"$out/$t.log" 2>&1 || rc=$?
 	echo "$rc" >"$out/$t.rc"
 	if [ "$merge" -eq 1 ] && [ "$rc" -eq 0 ]; then
 		# keep the smallest set of inputs with the same coverage
 		rm -rf "$dir.merged" && mkdir -p "$dir.merged"
-		if nice -n 19 "$build/tests/fuzz/fuzz_$t" -merge=1 -timeout=10 "$dir.merged" "$dir" >"$out/$t.merge.log" 2>&1; then
+		if nice -n 19 "$build/tests/tools/fuzz/fuzz_$t" -merge=1 -timeout=10 "$dir.merged" "$dir" >"$out/$t.merge.log" 2>&1; then
 			rm -rf "$dir" && mv "$dir.merged" "$dir"
 		fi
 	fi

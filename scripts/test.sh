@@ -33,7 +33,7 @@ GRIPD_VARIANT_CTEST="-LE vcan" run_variant float -DCMAKE_BUILD_TYPE=RelWithDebIn
 # the sanitizers leave out the family's accuracy runs (7 minutes under ASan;
 # the same gripd paths run in the other accuracy tests)
 GRIPD_VARIANT_CTEST="-LE vcan -E ^accuracy_family" run_variant sanitize -DCMAKE_BUILD_TYPE=Debug -DGRIPD_REAL=double -DGRIPD_SANITIZE=ON -DGRIPD_HIL=OFF || status=1
-# libFuzzer targets (tests/fuzz, clang, ASan+UBSan), each for a minute from
+# libFuzzer targets (tests/tools/fuzz, clang, ASan+UBSan), each for a minute from
 # the committed corpus; any crash, leak, UB report, timeout or oracle failure
 # fails the variant (scripts/fuzz.sh, docs/fuzzing.md)
 run_fuzz() {

@@ -1,6 +1,6 @@
 # libgripd in four layers, each a static library with its own include folder.
 # A layer sees its own headers and those of the layers below it, nothing else:
-# the include path enforces what STYLE.md says (tests/layers checks it).
+# the include path enforces what STYLE.md says (tests/system/layers checks it).
 #
 #        service     config_, supervise_, service_, ...: what the daemon wires together
 #        /     \
@@ -15,7 +15,7 @@
 
 # gripd_layer(NAME SOURCES...): the static library gripd_NAME of the sources
 # in src/NAME/, publishing include/NAME. The sources are kept as absolute
-# paths: tests/fuzz and tests/hil rebuild them from the SOURCES property.
+# paths: tests/tools/fuzz and tests/system/hil rebuild them from the SOURCES property.
 function(gripd_layer name)
   list(TRANSFORM ARGN PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${name}/)
   add_library(gripd_${name} STATIC ${ARGN})

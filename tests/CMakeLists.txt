@@ -1,6 +1,15 @@
-# gripd's tests, in three tiers: unit (tests/unit), replay against committed
-# expectations (tests/replay) and simulation against truth (tests/sim), plus
-# the special harnesses (allocation audit, cantools cross-checks, vcan bench).
+# gripd's tests, in tiers whose names say what runs where:
+#   unit/    cmocka, one program per module, in-process (below)
+#   replay/  recorded CAN in, estimates out: the goldens, the real cars'
+#            logs and data (realcars/, realdata/), cantools' decoding (cantools/)
+#   sim/     gripsim against its truth: the simulator, the accuracy baselines
+#            (accuracy/), wrong sensors (faults/)
+#   system/  the programs as a system: the daemon, its start-up checks
+#            (dbc_startup/), installation (deploy/), the docs, the include
+#            layers (layers/), the vcan bench and guest (hil/, vcan/)
+#   tools/   harnesses that drive the library: fuzzing, mutation, the
+#            benchmark smoke test, the allocation audit
+# pylib/ is the Python checks' shared helper, not a tier.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
@@ -24,9 +33,9 @@ foreach(src ${GRIPD_UNIT_TESTS})
   gripd_unit_test(${name} ${src})
 endforeach()
 
-file(GLOB GRIPD_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir ${GRIPD_TEST_DIRS})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(replay)
+add_subdirectory(sim)
+# tools before system: tools/alloc defines gripd_alloc_test(), which
+# system/daemon's test_alloc_daemon uses
+add_subdirectory(tools)
+add_subdirectory(system)

@@ -5,6 +5,13 @@
 #   rav4       the real Toyota RAV4 recording against its independent decodings
 #   vw_mqb     the real VW MQB frames through the E2E checks
 #   sim        a gripsim chicane, frames decoded by cantools against the filter
+# and in its folders: cantools/ (gripd's DBC parser and codec against
+# cantools), realcars/ (the service on the real cars' data), realdata/ (unit
+# programs again over the real-car data).
+add_subdirectory(cantools)
+add_subdirectory(realcars)
+add_subdirectory(realdata)
+
 if(NOT TARGET gripd)
   return()
 endif()

@@ -1,6 +1,11 @@
 # Simulation tests of gripsim (label "sim"): the truth against the linear
 # single-track model, the Magic Formula, the driver in the ISO 3888-1 lanes,
-# the ESP frames, faults, determinism, and a cantools cross-check.
+# the ESP frames, faults, determinism, and a cantools cross-check; in its
+# folders gripd against the truth: accuracy/ (the RMSE baselines, the targets,
+# the random family) and faults/ (wrong sensors must clear VALID).
+add_subdirectory(accuracy)
+add_subdirectory(faults)
+
 if(NOT TARGET gripsim_lib)
   return()
 endif()

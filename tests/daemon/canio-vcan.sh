@@ -1,2 +1,0 @@
-# Guest script of the canio_vcan test (POSIX sh; see tests/vcan/guest.sh).
-./canio_vcan "$GRIPD_CAN_IF"

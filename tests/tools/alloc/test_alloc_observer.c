@@ -1,0 +1,108 @@
+/* Allocation audit of the observer: init and thousands of steps through every
+ * path (chicane at speed, low-speed hold and resume, corrupted and refused
+ * inputs, reset, the UKF's recovery ladder) without one call to the
+ * allocator. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "alloc_count.h"
+#include "gripd/observer.h"
+
+#include "../../../src/tools/mf_truth.h"
+
+#define DT 0.01
+
+static void step_truth(struct observer *o, struct mft_params *tp, struct mft_state *ts, double delta,
+                       double mu, int corrupt)
+{
+	struct mft_sensors z;
+	struct observer_input in;
+	struct observer_output e;
+	int w;
+
+	mft_step(tp, ts, delta, mu, DT);
+	mft_sense(tp, ts, delta, &z);
+	memset(&in, 0, sizeof(in));
+	in.dt_s = (gd_real)DT;
+	in.steer_wheel_rad = (gd_real)z.steer_wheel;
+	for (w = 0; w < 4; w++) {
+		in.wheel_mps[w] = (gd_real)z.wheel[w];
+		in.wheel_valid[w] = 1;
+	}
+	in.yaw_rate_rps = (gd_real)z.yaw_rate;
+	in.ax_mps2 = (gd_real)z.ax;
+	in.ay_mps2 = (gd_real)z.ay;
+	in.steer_valid = in.yaw_rate_valid = in.ax_valid = in.ay_valid = 1;
+	switch (corrupt) {
+	case 1: in.ay_mps2 = (gd_real)NAN; break;
+	case 2: in.steer_wheel_rad = (gd_real)INFINITY; break;
+	case 3: in.dt_s = (gd_real)-1.0; break;
+	case 4: in.wheel_valid[0] = in.wheel_valid[1] = in.wheel_valid[2] = in.wheel_valid[3] = 0; break;
+	default: break;
+	}
+	observer_step(o, &in, &e);
+	assert_true(isfinite(e.beta_rad) && isfinite(e.mu));
+}
+
+static void test_observer_allocates_nothing(void **state)
+{
+	static struct observer o;
+	struct vehicle_params vp;
+	struct observer_tuning tun;
+	struct mft_params tp;
+	struct mft_state ts;
+	unsigned long calls;
+	int k, i;
+
+	(void)state;
+	mft_params_defaults(&tp);
+	mft_init(&ts, tp.v_set, 7);
+	vehicle_params_defaults(&vp);
+	observer_tuning_defaults(&tun);
+
+	alloc_count_reset();
+	assert_int_equal(observer_init(&o, &vp, &tun, NULL), 0);
+	/* chicane, with corrupted inputs now and then */
+	for (k = 0; k < 800; k++)
+		step_truth(&o, &tp, &ts, mft_chicane_delta(&tp, k * DT, 2.0), 1.0, k % 50 == 0 ? 1 + (k / 50) % 4 : 0);
+	/* recovery ladder */
+	for (i = 0; i < o.nx; i++)
+		o.ukf.p[i * o.nx + i] = GD_R(-1.0);
+	for (k = 0; k < 100; k++)
+		step_truth(&o, &tp, &ts, 0.0, 1.0, 0);
+	/* stop (low-speed hold), start again */
+	tp.v_set = 0.0;
+	for (k = 0; k < 1500; k++)
+		step_truth(&o, &tp, &ts, 0.02, 1.0, 0);
+	tp.v_set = 15.0;
+	for (k = 0; k < 800; k++)
+		step_truth(&o, &tp, &ts, 0.0, 0.5, 0);
+	observer_reset(&o);
+	for (k = 0; k < 100; k++)
+		step_truth(&o, &tp, &ts, 0.01, 0.5, 0);
+
+	calls = alloc_count_total(); /* before anything prints */
+	print_message("allocator calls: %lu (resets %u, low-speed steps %u, refused %u)\n",
+	              calls, observer_counters(&o)->resets,
+	              observer_counters(&o)->low_speed_steps, observer_counters(&o)->refused_steps);
+	assert_true(observer_counters(&o)->low_speed_steps > 0);
+	assert_true(observer_counters(&o)->refused_steps > 0);
+	assert_true(o.ukf.n.chol_reset + o.ukf.n.chol_jitter > 0);
+	assert_int_equal(calls, 0);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_observer_allocates_nothing),
+	};
+
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
