@@ -1,9 +1,10 @@
-# Programs on libgripd: the example (the README's main job for now) and the
-# benchmark of one observer step.
+# Programs on the estimator core: the example of embedding the observer and
+# the benchmark of one observer step, both driven by the simulator's car
+# open loop (sim/sim_openloop.h).
 add_executable(gripd-example example.c)
-target_link_libraries(gripd-example PRIVATE gripd_lib gripsim_lib)
+target_link_libraries(gripd-example PRIVATE gripsim_openloop gripd_version)
 
 add_executable(gripd-bench bench.c)
-target_link_libraries(gripd-bench PRIVATE gripd_lib gripsim_lib)
+target_link_libraries(gripd-bench PRIVATE gripsim_openloop gripd_version)
 
 install(TARGETS gripd-example gripd-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
