@@ -52,6 +52,9 @@ target_link_libraries(gripd_can PUBLIC gripd_base m)
 
 gripd_layer(service
   config.c
+  config_can.c
+  config_value.c
+  config_vehicle.c
   consist.c
   dbcuse.c
   inputs.c

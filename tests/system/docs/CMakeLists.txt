@@ -52,7 +52,7 @@ set_tests_properties(docs_links_catches_broken PROPERTIES PASS_REGULAR_EXPRESSIO
 set(conf_md ${PROJECT_SOURCE_DIR}/docs/gripd.conf.md)
 docs_broken_copy(${conf_md} "`m/s^2`, `m/s2`;" "`m/s^2`, `furlong`;" ${docs_work}/broken-conf/gripd.conf.md)
 set(conf_check ${docs_dir}/conf-doc-check.sh ${PROJECT_SOURCE_DIR}/src/base/ini.c
-  ${PROJECT_SOURCE_DIR}/src/service/config.c ${PROJECT_SOURCE_DIR}/docs/man/gripd.conf.5)
+  ${PROJECT_SOURCE_DIR}/src/service/config_value.c ${PROJECT_SOURCE_DIR}/docs/man/gripd.conf.5)
 add_test(NAME docs_conf_values COMMAND ${conf_check} ${conf_md})
 add_test(NAME docs_conf_values_catches_disagreement COMMAND ${conf_check} ${docs_work}/broken-conf/gripd.conf.md)
 set_tests_properties(docs_conf_values docs_conf_values_catches_disagreement PROPERTIES LABELS docs TIMEOUT 60)
