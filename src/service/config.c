@@ -143,18 +143,17 @@ static bool starts_with(const char *s, const char *prefix)
 	return strncmp(s, prefix, strlen(prefix)) == 0;
 }
 
-static int read_all(struct reader *r)
+/* Sections first: unknown names, and messages or outputs listed twice
+ * (ini merges the entries of same-named sections, so a duplicate must
+ * be caught before any of them is read). */
+static int check_sections(struct reader *r)
 {
 	static const char *const fixed[] = { "Interface", "DBC", "Estimator", "Supervision",
 					     "Vehicle", "Tuning", "State", "Plausibility",
 					     "Consistency" };
 	struct gripd_config *c = r->c;
 	const struct ini_section *s;
-	int k, i;
 
-	/* Sections first: unknown names, and messages or outputs listed twice
-	 * (ini merges the entries of same-named sections, so a duplicate must
-	 * be caught before any of them is read). */
 	for (s = ini_section_next(r->ini, NULL); s; s = ini_section_next(r->ini, s)) {
 		const struct ini_section *t;
 		bool known = false;
@@ -179,6 +178,16 @@ static int read_all(struct reader *r)
 			return -EINVAL;
 		}
 	}
+	return 0;
+}
+
+/* [Message <name>] and [Output <name>], in file order. */
+static int read_named_sections(struct reader *r)
+{
+	struct gripd_config *c = r->c;
+	const struct ini_section *s;
+	int k;
+
 	for (s = ini_section_next(r->ini, NULL); s; s = ini_section_next(r->ini, s)) {
 		struct config_where w;
 
@@ -205,6 +214,20 @@ static int read_all(struct reader *r)
 			c->n_outputs++;
 		}
 	}
+	return 0;
+}
+
+static int read_all(struct reader *r)
+{
+	struct gripd_config *c = r->c;
+	int k, i;
+
+	k = check_sections(r);
+	if (k < 0)
+		return k;
+	k = read_named_sections(r);
+	if (k < 0)
+		return k;
 	k = read_interface(r);
 	if (k < 0)
 		return k;

@@ -295,29 +295,13 @@ int config_read_message(struct reader *r, const struct ini_section *s, struct co
 	return 0;
 }
 
-int config_read_channel(struct reader *r, enum config_input in)
+/* Message=, Signal= and the keys of the signals beside it. */
+static int channel_names(struct reader *r, const char *sec, struct config_channel *ch)
 {
-	struct config_channel *ch = &r->c->channels[in];
-	const char *sec = input_info[in].name;
-	const struct ini_section *s;
-	const struct ini_entry *e, *eu, *es, *eo;
+	const struct ini_entry *e;
 	unsigned long v;
 	bool set;
 	int k;
-
-	for (s = ini_section_next(r->ini, NULL); s; s = ini_section_next(r->ini, s))
-		if (strcmp(s->name, sec) == 0)
-			break;
-	if (!s) {
-		if (!input_info[in].required)
-			return 0;
-		config_err_at(r->err, r->c->path, 0,
-		       "missing section [%s]: every estimator input but BrakePressure must be mapped",
-		       sec);
-		return -EINVAL;
-	}
-	ch->mapped = true;
-	config_where_section(&ch->where, s);
 
 	k = config_get_name(r, sec, "Message", ch->message, sizeof(ch->message), &ch->message_where);
 	if (k == -ENOENT)
@@ -354,6 +338,15 @@ int config_read_channel(struct reader *r, enum config_input in)
 		return k;
 	if (set)
 		ch->qualifier_bad = v;
+	return 0;
+}
+
+/* Unit= or Scale=/Offset=, and Invert=. */
+static int channel_conversion(struct reader *r, const char *sec, enum config_input in,
+			      struct config_channel *ch)
+{
+	const struct ini_entry *eu, *es, *eo;
+	int k;
 
 	eu = ini_get(r->ini, sec, "Unit");
 	es = ini_get(r->ini, sec, "Scale");
@@ -383,6 +376,15 @@ int config_read_channel(struct reader *r, enum config_input in)
 	k = config_opt_bool(r, sec, "Invert", &ch->invert);
 	if (k < 0)
 		return k;
+	return 0;
+}
+
+/* NotAvailable=, Min=, Max=, and the [Message] section of Message=. */
+static int channel_range(struct reader *r, const char *sec, struct config_channel *ch)
+{
+	const struct ini_entry *e;
+	int k;
+
 	e = ini_get(r->ini, sec, "NotAvailable");
 	if (e) {
 		k = config_parse_int_list(r, e, true, INT64_MIN + 1, INT64_MAX, ch->na_raw, CONFIG_NA_MAX,
@@ -409,6 +411,36 @@ int config_read_channel(struct reader *r, enum config_input in)
 				       "no [Message %s] section says how to supervise it", ch->message);
 	}
 	return 0;
+}
+
+int config_read_channel(struct reader *r, enum config_input in)
+{
+	struct config_channel *ch = &r->c->channels[in];
+	const char *sec = input_info[in].name;
+	const struct ini_section *s;
+	int k;
+
+	for (s = ini_section_next(r->ini, NULL); s; s = ini_section_next(r->ini, s))
+		if (strcmp(s->name, sec) == 0)
+			break;
+	if (!s) {
+		if (!input_info[in].required)
+			return 0;
+		config_err_at(r->err, r->c->path, 0,
+		       "missing section [%s]: every estimator input but BrakePressure must be mapped",
+		       sec);
+		return -EINVAL;
+	}
+	ch->mapped = true;
+	config_where_section(&ch->where, s);
+
+	k = channel_names(r, sec, ch);
+	if (k < 0)
+		return k;
+	k = channel_conversion(r, sec, in, ch);
+	if (k < 0)
+		return k;
+	return channel_range(r, sec, ch);
 }
 
 int config_read_output(struct reader *r, const struct ini_section *s, struct config_output *o)
