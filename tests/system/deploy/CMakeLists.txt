@@ -51,7 +51,9 @@ set_tests_properties(deploy_unit_security_catches_no_sandbox PROPERTIES
 set(man_check ${deploy_dir}/man-check.sh)
 set(man8 ${PROJECT_SOURCE_DIR}/docs/man/gripd.8)
 set(man5 ${PROJECT_SOURCE_DIR}/docs/man/gripd.conf.5)
-set(config_c ${PROJECT_SOURCE_DIR}/src/service/config.c)
+set(config_c ${PROJECT_SOURCE_DIR}/src/service/config.c ${PROJECT_SOURCE_DIR}/src/service/config_value.c
+  ${PROJECT_SOURCE_DIR}/src/service/config_can.c ${PROJECT_SOURCE_DIR}/src/service/config_vehicle.c
+  ${PROJECT_SOURCE_DIR}/src/service/config_private.h)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${man5})
 file(READ ${man5} man5_text)
 string(REPLACE ".BI MaxCounterDelta= integer" ".BI MaxCounterJump= integer" man5_text "${man5_text}")

@@ -4,9 +4,9 @@
 #       groff renders each page (man macros, tbl) without a single warning
 #       (groff -ww; it returns 0 after warnings, so its messages are counted),
 #       and so does man --warnings -l where man-db is installed.
-#   man-check.sh keys CONFIG_C PAGE
-#       every section and key that the configuration parser (CONFIG_C,
-#       src/service/config.c) reads is documented in PAGE (gripd.conf(5)) as
+#   man-check.sh keys CONFIG_C... PAGE
+#       every section and key that the configuration parser (CONFIG_C...,
+#       src/service/config*.c and config_private.h) reads is documented in PAGE (gripd.conf(5)) as
 #       "[Section]" and "Key=", and every "Key=" the page documents is one the
 #       parser reads. The parser has no single key table: the keys are taken
 #       from its calls and tables, and the test fails when it finds too few
@@ -39,12 +39,12 @@ lint)
 	done
 	;;
 keys)
-	src=$1 page=$2
-	[ -f "$src" ] || { echo "man-check: $src not found"; exit 1; }
+	page=${!#} srcs=("${@:1:$#-1}") src="${1%/*}/config*"
+	for f in "${srcs[@]}"; do [ -f "$f" ] || { echo "man-check: $f not found"; exit 1; }; done
 	[ -f "$page" ] || { echo "man-check: $page not found"; exit 1; }
-	flat=$(tr '\n' ' ' <"$src")
-	# Keys read by name: ini_get*(ini, sec, "Key"), get_*/opt_*(r, sec, "Key").
-	keys=$(grep -oE '\b(ini_get|ini_get_[a-z]+|get_name|get_path|get_timespan|opt_uint|opt_double|opt_bool|missing_key)\s*\([^,()]+,\s*("[^"]*"|[a-z_]+)\s*,\s*"[A-Za-z0-9_.]+"' <<<"$flat" |
+	flat=$(cat "${srcs[@]}" | tr '\n' ' ')
+	# Keys read by name: ini_get*(ini, sec, "Key"), [config_]get_*/opt_*(r, sec, "Key").
+	keys=$(grep -oE '\b(ini_get|ini_get_[a-z]+|(config_)?(get_name|get_path|get_timespan|opt_uint|opt_double|opt_bool)|missing_key)\s*\([^,()]+,\s*("[^"]*"|[a-z_]+)\s*,\s*"[A-Za-z0-9_.]+"' <<<"$flat" |
 		sed -E 's/.*"([A-Za-z0-9_.]+)"$/\1/')
 	# Field tables: VF("Key", ...), TF("Key", ...), { "Key", offsetof(...) }.
 	keys+=$'\n'$(grep -oE '\b[VT]F\("[A-Za-z0-9]+"' <<<"$flat" | sed -E 's/.*"(.*)"/\1/')
@@ -65,7 +65,7 @@ keys)
 	sections=$(grep -oE 'fixed\[\] *= *\{[^}]*\}' <<<"$flat" | grep -oE '"[A-Za-z]+"' | tr -d '"')
 	sections+=$'\n'$(grep -oE '\[CONFIG_IN_[A-Z0-9_]+\] *= *\{ *"[A-Za-z]+"' <<<"$flat" | sed -E 's/.*"(.*)"/\1/')
 	for p in MSG_PREFIX OUT_PREFIX; do
-		sections+=$'\n'$(grep -oE "#define $p \"[A-Za-z]+ \"" "$src" | sed -E 's/.*"([A-Za-z]+) "/\1/')
+		sections+=$'\n'$(grep -ohE "#define $p \"[A-Za-z]+ \"" "${srcs[@]}" | sed -E 's/.*"([A-Za-z]+) "/\1/')
 	done
 	sections=$(grep . <<<"$sections" | sort -u)
 	nk=$(grep -c . <<<"$keys"); ns=$(grep -c . <<<"$sections")
