@@ -215,9 +215,11 @@ static int parse_options(int argc, char **argv, struct options *o)
 static int set_up(struct options *o)
 {
 	if (o->params) {
-		struct ini_error ierr;
+		struct diag ierr;
 		if (sim_truthfile_load_all(o->params, &o->cfg.vehicle, &o->cfg.sensors, &ierr) < 0) {
-			fprintf(stderr, "gripsim: %s\n", ierr.msg);
+			char msg[DIAG_FILE_MAX + DIAG_MSG_MAX + 32];
+			diag_format(&ierr, msg, sizeof(msg));
+			fprintf(stderr, "gripsim: %s\n", msg);
 			return 2;
 		}
 	}
@@ -249,10 +251,10 @@ static int set_up(struct options *o)
 		return 2;
 	}
 
-	struct dbc_error derr;
+	struct diag derr;
 	if (sim_esp_load_dbc(&db, o->dbc_path, &derr) < 0) {
 		char msg[512];
-		dbc_error_format(&derr, msg, sizeof(msg));
+		diag_format(&derr, msg, sizeof(msg));
 		fprintf(stderr, "gripsim: %s\n", msg);
 		return 2;
 	}

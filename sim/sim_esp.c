@@ -70,7 +70,7 @@ int sim_esp_message_find(uint32_t id)
 	return -ENOENT;
 }
 
-int sim_esp_load_dbc(struct dbc *db, const char *path, struct dbc_error *err)
+int sim_esp_load_dbc(struct dbc *db, const char *path, struct diag *err)
 {
 	if (path)
 		return dbc_parse_file(db, path, err);

@@ -57,7 +57,7 @@ int sim_esp_message_find(uint32_t id);
 
 /* gripd's DBC as built into the program (dbc/gripd.dbc at build time), or
  * the file at path: 0, or the negative errno of the parser with *err filled. */
-int sim_esp_load_dbc(struct dbc *db, const char *path, struct dbc_error *err);
+int sim_esp_load_dbc(struct dbc *db, const char *path, struct diag *err);
 /* Find the messages and signals in db (which must outlive e) and set up
  * their E2E protection: 0, or -EINVAL with a message in err (a message or
  * signal missing, another id, length or cycle than DBC-SPEC.md's). */

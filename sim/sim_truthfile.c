@@ -126,26 +126,22 @@ static const struct key *find_old(const char *section, const char *name)
 	return NULL;
 }
 
-static void err_line(struct ini_error *err, const struct ini *ini, uint16_t file, uint32_t line,
+static void err_line(struct diag *err, const struct ini *ini, uint16_t file, uint32_t line,
 		     const char *fmt, ...) __attribute__((format(printf, 5, 6)));
-static void err_line(struct ini_error *err, const struct ini *ini, uint16_t file, uint32_t line,
+static void err_line(struct diag *err, const struct ini *ini, uint16_t file, uint32_t line,
 		     const char *fmt, ...)
 {
-	snprintf(err->file, sizeof(err->file), "%s", ini->files[file]);
-	err->line = line;
-	err->column = 0;
-	int n = snprintf(err->msg, sizeof(err->msg), "%s:%u: ", err->file, (unsigned)line);
-	if (n > 0 && (size_t)n < sizeof(err->msg)) {
-		va_list ap;
-		va_start(ap, fmt);
-		vsnprintf(err->msg + n, sizeof(err->msg) - (size_t)n, fmt, ap);
-		va_end(ap);
-	}
+	char what[DIAG_MSG_MAX];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(what, sizeof(what), fmt, ap);
+	va_end(ap);
+	diag_set(err, ini->files[file], line, 0, -EINVAL, "%s", what);
 }
 
 /* The dialect before gripd.conf's ("[vehicle] mass_kg = 1500"): refused at
  * its first line, naming the key that replaces it. */
-static int refuse_old_dialect(struct ini *ini, struct ini_error *err)
+static int refuse_old_dialect(struct ini *ini, struct diag *err)
 {
 	for (size_t i = 0; i < ini->n_entries; i++) {
 		const struct ini_entry *e = &ini->entries[i];
@@ -171,7 +167,7 @@ static int refuse_old_dialect(struct ini *ini, struct ini_error *err)
 	return 0;
 }
 
-static int read_drive(struct ini *ini, const struct key *k, double *ret, struct ini_error *err)
+static int read_drive(struct ini *ini, const struct key *k, double *ret, struct diag *err)
 {
 	const struct ini_entry *e = ini_get(ini, k->section, k->name);
 	if (!e) {
@@ -202,7 +198,7 @@ static int read_drive(struct ini *ini, const struct key *k, double *ret, struct 
 	return 0;
 }
 
-static int read_key(struct ini *ini, const struct key *k, double *ret, struct ini_error *err)
+static int read_key(struct ini *ini, const struct key *k, double *ret, struct diag *err)
 {
 	double v;
 	int rc;
@@ -237,14 +233,14 @@ static int read_key(struct ini *ini, const struct key *k, double *ret, struct in
 	return -EINVAL;
 }
 
-int sim_truthfile_load(const char *path, struct sim_vehicle_params *ret, struct ini_error *err)
+int sim_truthfile_load(const char *path, struct sim_vehicle_params *ret, struct diag *err)
 {
 	struct sim_sensor_params s;
 	return sim_truthfile_load_all(path, ret, &s, err);
 }
 
 int sim_truthfile_load_all(const char *path, struct sim_vehicle_params *ret, struct sim_sensor_params *ret_sensors,
-			   struct ini_error *err)
+			   struct diag *err)
 {
 	struct ini_entry entries[ENTRIES_MAX];
 	struct ini_section sections[SECTIONS_MAX];

@@ -15,39 +15,38 @@ struct ini_parse {
 	uint16_t file;
 	bool have_section;
 	char section[INI_NAME_MAX];
-	struct ini_error *err;
+	struct diag *err;
 };
 
-static void err_vset(struct ini_error *err, const char *file, uint32_t line, uint32_t column,
+/* The message without file and position; err->code -EINVAL, set otherwise by
+ * coded() where another errno is returned. */
+static void err_vset(struct diag *err, const char *file, uint32_t line, uint32_t column,
 		     const char *fmt, va_list ap)
 {
-	char what[INI_MSG_MAX];
-	size_t n;
+	char what[DIAG_MSG_MAX];
 
 	if (!err)
 		return;
-	snprintf(err->file, sizeof(err->file), "%s", file);
-	err->line = line;
-	err->column = column;
 	vsnprintf(what, sizeof(what), fmt, ap);
-	if (line && column)
-		snprintf(err->msg, sizeof(err->msg), "%s:%u:%u: ", file, line, column);
-	else if (line)
-		snprintf(err->msg, sizeof(err->msg), "%s:%u: ", file, line);
-	else
-		snprintf(err->msg, sizeof(err->msg), "%s: ", file);
-	n = strlen(err->msg);
-	snprintf(err->msg + n, sizeof(err->msg) - n, "%s", what);
+	diag_set(err, file, line, column, -EINVAL, "%s", what);
 }
 
 static void __attribute__((format(printf, 5, 6)))
-err_set(struct ini_error *err, const char *file, uint32_t line, uint32_t column, const char *fmt, ...)
+err_set(struct diag *err, const char *file, uint32_t line, uint32_t column, const char *fmt, ...)
 {
 	va_list ap;
 
 	va_start(ap, fmt);
 	err_vset(err, file, line, column, fmt, ap);
 	va_end(ap);
+}
+
+/* The errno a failure returns, in its diagnostic too. */
+static int coded(struct diag *err, int code)
+{
+	if (err)
+		err->code = code;
+	return code;
 }
 
 void ini_init(struct ini *ini, struct ini_entry *entries, size_t entries_max,
@@ -239,7 +238,7 @@ static int parse_line(struct ini_parse *ps, uint32_t lineno, const char *base, s
 	return parse_assignment(ps, lineno, base, p, end);
 }
 
-static int add_file(struct ini *ini, const char *name, struct ini_error *err, uint16_t *ret)
+static int add_file(struct ini *ini, const char *name, struct diag *err, uint16_t *ret)
 {
 	if (ini->n_files >= INI_FILES_MAX) {
 		err_set(err, name, 0, 0, "more than %d configuration files", INI_FILES_MAX);
@@ -255,7 +254,7 @@ static int add_file(struct ini *ini, const char *name, struct ini_error *err, ui
 }
 
 int ini_parse_buffer(struct ini *ini, const char *name, const char *buf, size_t len,
-		     struct ini_error *err)
+		     struct diag *err)
 {
 	struct ini_parse ps = { .ini = ini, .err = err };
 	uint32_t lineno = 0;
@@ -264,7 +263,7 @@ int ini_parse_buffer(struct ini *ini, const char *name, const char *buf, size_t 
 
 	r = add_file(ini, name, err, &ps.file);
 	if (r < 0)
-		return r;
+		return coded(err, r);
 	while (pos < len) {
 		const char *nl = memchr(buf + pos, '\n', len - pos);
 		size_t n = nl ? (size_t)(nl - (buf + pos)) : len - pos;
@@ -272,13 +271,13 @@ int ini_parse_buffer(struct ini *ini, const char *name, const char *buf, size_t 
 		lineno++;
 		r = parse_line(&ps, lineno, buf + pos, n);
 		if (r < 0)
-			return r;
+			return coded(err, r);
 		pos += n + (nl ? 1u : 0u);
 	}
 	return 0;
 }
 
-int ini_parse_file(struct ini *ini, const char *path, struct ini_error *err)
+int ini_parse_file(struct ini *ini, const char *path, struct diag *err)
 {
 	struct ini_parse ps = { .ini = ini, .err = err };
 	/* One line plus "\r" plus one byte to tell "too long" apart. */
@@ -291,7 +290,7 @@ int ini_parse_file(struct ini *ini, const char *path, struct ini_error *err)
 	if (!f) {
 		r = -errno;
 		err_set(err, path, 0, 0, "cannot open: %s", strerror(-r));
-		return r;
+		return coded(err, r);
 	}
 	r = add_file(ini, path, err, &ps.file);
 	if (r < 0)
@@ -320,7 +319,7 @@ int ini_parse_file(struct ini *ini, const char *path, struct ini_error *err)
 	}
 out:
 	fclose(f);
-	return r;
+	return r < 0 ? coded(err, r) : 0;
 }
 
 const char *ini_entry_file(const struct ini *ini, const struct ini_entry *e)
@@ -387,10 +386,10 @@ bool ini_has_section(const struct ini *ini, const char *section)
 	return false;
 }
 
-static int entry_verror(const struct ini *ini, const struct ini_entry *e, struct ini_error *err,
+static int entry_verror(const struct ini *ini, const struct ini_entry *e, struct diag *err,
 			const char *fmt, va_list ap)
 {
-	char what[INI_MSG_MAX];
+	char what[DIAG_MSG_MAX];
 
 	vsnprintf(what, sizeof(what), fmt, ap);
 	err_set(err, ini_entry_file(ini, e), e->line, 0, "key '%s' in [%s]: %s", e->key,
@@ -398,7 +397,7 @@ static int entry_verror(const struct ini *ini, const struct ini_entry *e, struct
 	return -EINVAL;
 }
 
-int ini_entry_error(const struct ini *ini, const struct ini_entry *e, struct ini_error *err,
+int ini_entry_error(const struct ini *ini, const struct ini_entry *e, struct diag *err,
 		    const char *fmt, ...)
 {
 	va_list ap;
@@ -412,7 +411,7 @@ int ini_entry_error(const struct ini *ini, const struct ini_entry *e, struct ini
 
 /* Missing key: name the section's first header if there is one. */
 static int missing(const struct ini *ini, const char *section, const char *key,
-		   struct ini_error *err)
+		   struct diag *err)
 {
 	size_t i;
 
@@ -422,16 +421,16 @@ static int missing(const struct ini *ini, const char *section, const char *key,
 		if (strcmp(s->name, section) == 0) {
 			err_set(err, ini->files[s->file], s->line, 0, "[%s]: missing key '%s'",
 				section, key);
-			return -ENOENT;
+			return coded(err, -ENOENT);
 		}
 	}
 	err_set(err, ini->n_files ? ini->files[0] : "(no file)", 0, 0,
 		"missing section [%s] (looking for key '%s')", section, key);
-	return -ENOENT;
+	return coded(err, -ENOENT);
 }
 
 int ini_get_str(struct ini *ini, const char *section, const char *key, const char **ret,
-		struct ini_error *err)
+		struct diag *err)
 {
 	const struct ini_entry *e = ini_get(ini, section, key);
 
@@ -442,7 +441,7 @@ int ini_get_str(struct ini *ini, const char *section, const char *key, const cha
 }
 
 int ini_get_double(struct ini *ini, const char *section, const char *key, double min,
-		   double max, double *ret, struct ini_error *err)
+		   double max, double *ret, struct diag *err)
 {
 	const struct ini_entry *e = ini_get(ini, section, key);
 	char *endp;
@@ -457,14 +456,14 @@ int ini_get_double(struct ini *ini, const char *section, const char *key, double
 				       e->value);
 	if (!(v >= min && v <= max)) {
 		ini_entry_error(ini, e, err, "%s is outside the range %g..%g", e->value, min, max);
-		return -ERANGE;
+		return coded(err, -ERANGE);
 	}
 	*ret = v;
 	return 0;
 }
 
 int ini_get_long(struct ini *ini, const char *section, const char *key, long min, long max,
-		 long *ret, struct ini_error *err)
+		 long *ret, struct diag *err)
 {
 	const struct ini_entry *e = ini_get(ini, section, key);
 	char *endp;
@@ -479,7 +478,7 @@ int ini_get_long(struct ini *ini, const char *section, const char *key, long min
 				       e->value);
 	if (errno == ERANGE || v < min || v > max) {
 		ini_entry_error(ini, e, err, "%s is outside the range %ld..%ld", e->value, min, max);
-		return -ERANGE;
+		return coded(err, -ERANGE);
 	}
 	*ret = v;
 	return 0;
@@ -518,7 +517,7 @@ static int parse_uint(const char *s, size_t n, unsigned long *ret)
 }
 
 int ini_get_uint(struct ini *ini, const char *section, const char *key, unsigned long min,
-		 unsigned long max, unsigned long *ret, struct ini_error *err)
+		 unsigned long max, unsigned long *ret, struct diag *err)
 {
 	const struct ini_entry *e = ini_get(ini, section, key);
 	unsigned long v = 0;
@@ -534,7 +533,7 @@ int ini_get_uint(struct ini *ini, const char *section, const char *key, unsigned
 	if (r < 0 || v < min || v > max) {
 		ini_entry_error(ini, e, err, "%s is outside the range %lu..%lu (0x%lX..0x%lX)",
 				e->value, min, max, min, max);
-		return -ERANGE;
+		return coded(err, -ERANGE);
 	}
 	*ret = v;
 	return 0;
@@ -542,7 +541,7 @@ int ini_get_uint(struct ini *ini, const char *section, const char *key, unsigned
 
 int ini_get_uint_list(struct ini *ini, const char *section, const char *key, unsigned long min,
 		      unsigned long max, unsigned long *ret, size_t ret_max, size_t *ret_n,
-		      struct ini_error *err)
+		      struct diag *err)
 {
 	const struct ini_entry *e = ini_get(ini, section, key);
 	const char *p;
@@ -573,11 +572,11 @@ int ini_get_uint_list(struct ini *ini, const char *section, const char *key, uns
 			if (r < 0 || v < min || v > max) {
 				ini_entry_error(ini, e, err, "value %zu: %.*s is outside the range %lu..%lu (0x%lX..0x%lX)",
 						n + 1, (int)(t - p), p, min, max, min, max);
-				return -ERANGE;
+				return coded(err, -ERANGE);
 			}
 			if (n >= ret_max) {
 				ini_entry_error(ini, e, err, "more than %zu values", ret_max);
-				return -E2BIG;
+				return coded(err, -E2BIG);
 			}
 			if (pass)
 				ret[n] = v;
@@ -590,7 +589,7 @@ int ini_get_uint_list(struct ini *ini, const char *section, const char *key, uns
 }
 
 int ini_get_bool(struct ini *ini, const char *section, const char *key, bool *ret,
-		 struct ini_error *err)
+		 struct diag *err)
 {
 	static const char *const yes[] = { "1", "yes", "y", "true", "t", "on" };
 	static const char *const no[] = { "0", "no", "n", "false", "f", "off" };
@@ -623,7 +622,7 @@ const struct ini_entry *ini_first_unused(const struct ini *ini)
 	return NULL;
 }
 
-int ini_check_unused(const struct ini *ini, struct ini_error *err)
+int ini_check_unused(const struct ini *ini, struct diag *err)
 {
 	const struct ini_entry *e = ini_first_unused(ini);
 

@@ -22,7 +22,7 @@ struct parser {
 	const char *buf, *p, *end;
 	const char *name;
 	struct dbc *db;
-	struct dbc_error *err;
+	struct diag *err;
 	/* position cache for line_of(): line number of pos_ptr, start of its line */
 	const char *pos_ptr, *pos_line_start;
 	uint32_t pos_line;
@@ -82,10 +82,14 @@ static int fail(struct parser *ps, const char *at, int code, const char *fmt, ..
 {
 	if (ps->err) {
 		va_list ap;
-		position(ps, at, &ps->err->line, &ps->err->column);
+		uint32_t line, column;
+
+		position(ps, at, &line, &column);
+		ps->err->line = line;
+		ps->err->column = column;
 		ps->err->code = code;
 		va_start(ap, fmt);
-		vsnprintf(ps->err->expected, sizeof(ps->err->expected), fmt, ap);
+		vsnprintf(ps->err->msg, sizeof(ps->err->msg), fmt, ap);
 		va_end(ap);
 	}
 	return code;
@@ -1398,7 +1402,7 @@ static int parse_all(struct parser *ps)
 }
 
 int dbc_parse_buffer(struct dbc *db, const char *buf, size_t len, const char *name,
-		     struct dbc_error *ret_err)
+		     struct diag *ret_err)
 {
 	/* the parser state is large (per-message and per-signal scratch): static
 	 * storage would make the parser non-reentrant, so it lives on the heap
@@ -1406,13 +1410,8 @@ int dbc_parse_buffer(struct dbc *db, const char *buf, size_t len, const char *na
 	struct parser *ps = calloc(1, sizeof(*ps));
 	if (!ps) {
 		empty(db);
-		if (ret_err) {
-			memset(ret_err, 0, sizeof(*ret_err));
-			snprintf(ret_err->file, sizeof(ret_err->file), "%s", name ? name : "<buffer>");
-			ret_err->code = -ENOMEM;
-			snprintf(ret_err->expected, sizeof(ret_err->expected),
-				 "expected memory for the parser's scratch state: %s", strerror(ENOMEM));
-		}
+		diag_set(ret_err, name ? name : "<buffer>", 0, 0, -ENOMEM,
+			 "expected memory for the parser's scratch state: %s", strerror(ENOMEM));
 		return -ENOMEM;
 	}
 	empty(db);
@@ -1426,7 +1425,7 @@ int dbc_parse_buffer(struct dbc *db, const char *buf, size_t len, const char *na
 	ps->cycle_default = NO_CYCLE;
 	ps->vff_default = -1;
 	if (ret_err) {
-		memset(ret_err, 0, sizeof(*ret_err));
+		diag_clear(ret_err);
 		snprintf(ret_err->file, sizeof(ret_err->file), "%s", ps->name);
 	}
 	int r = parse_all(ps);
@@ -1438,7 +1437,7 @@ int dbc_parse_buffer(struct dbc *db, const char *buf, size_t len, const char *na
 	return r;
 }
 
-int dbc_parse_file(struct dbc *db, const char *path, struct dbc_error *ret_err)
+int dbc_parse_file(struct dbc *db, const char *path, struct diag *ret_err)
 {
 	int r = 0;
 	char *buf = NULL;
@@ -1491,21 +1490,9 @@ out:
 	free(buf);
 	if (r < 0 && what) {
 		empty(db);
-		if (ret_err) {
-			memset(ret_err, 0, sizeof(*ret_err));
-			snprintf(ret_err->file, sizeof(ret_err->file), "%s", path);
-			ret_err->code = r;
-			snprintf(ret_err->expected, sizeof(ret_err->expected), "expected %s: %s", what, strerror(-r));
-		}
+		diag_set(ret_err, path, 0, 0, r, "expected %s: %s", what, strerror(-r));
 	}
 	return r;
-}
-
-int dbc_error_format(const struct dbc_error *err, char *buf, size_t size)
-{
-	if (err->line == 0)
-		return snprintf(buf, size, "%s: %s", err->file, err->expected);
-	return snprintf(buf, size, "%s:%u:%u: %s", err->file, err->line, err->column, err->expected);
 }
 
 const char *dbc_text(const struct dbc *db, dbc_text_ref ref)

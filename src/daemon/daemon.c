@@ -32,28 +32,22 @@ static void copy_name(char *dst, size_t size, const char *src)
 	dst[n] = '\0';
 }
 
-/* "file:line:column: message", leaving out what is not known. */
-static void log_ini_error(int prio, const char *what, const struct ini_error *e, int r)
+/* "file:line:column: message", leaving out what is not known (diag_format). */
+static void log_diag(int prio, const char *what, const struct diag *e, int r)
 {
-	const char *msg = e->msg[0] != '\0' ? e->msg : strerror(-r);
-	size_t flen = strlen(e->file);
+	char buf[DIAG_FILE_MAX + DIAG_MSG_MAX + 48];
+	struct diag d = *e;
 
-	if (flen > 0 && strncmp(msg, e->file, flen) == 0 && msg[flen] == ':')
-		log_msg(prio, "%s%s", what, msg); /* the message names the file already */
-	else if (e->line > 0 && e->column > 0)
-		log_msg(prio, "%s%s:%u:%u: %s", what, e->file, e->line, e->column, msg);
-	else if (e->line > 0)
-		log_msg(prio, "%s%s:%u: %s", what, e->file, e->line, msg);
-	else if (e->file[0] != '\0')
-		log_msg(prio, "%s%s: %s", what, e->file, msg);
-	else
-		log_msg(prio, "%s%s", what, msg);
+	if (d.msg[0] == '\0')
+		snprintf(d.msg, sizeof(d.msg), "%s", strerror(-r));
+	diag_format(&d, buf, sizeof(buf));
+	log_msg(prio, "%s%s", what, buf);
 }
 
 static int load_dbc(struct dbc *db, const char *path, const struct gripd_config *c,
 		    const struct config_where *w, const char *key)
 {
-	struct dbc_error de;
+	struct diag de;
 	char buf[512];
 	int r;
 
@@ -61,10 +55,10 @@ static int load_dbc(struct dbc *db, const char *path, const struct gripd_config 
 	r = dbc_parse_file(db, path, &de);
 	if (r >= 0)
 		return 0;
-	if (de.line == 0 && de.expected[0] == '\0')
+	if (de.line == 0 && de.msg[0] == '\0')
 		snprintf(buf, sizeof(buf), "%s: %s", path, strerror(-r));
 	else
-		dbc_error_format(&de, buf, sizeof(buf));
+		diag_format(&de, buf, sizeof(buf));
 	log_msg(LOG_ERR, "DBC error: %s (the DBC file of %s:%u [DBC] %s=)", buf, c->path, w->line, key);
 	return r;
 }
@@ -73,7 +67,7 @@ int daemon_load(struct daemon *d, int idx)
 {
 	struct daemon_slot *s = d->slots[idx];
 	struct config_override ov;
-	struct ini_error ie;
+	struct diag ie;
 	int r;
 
 	memset(&ov, 0, sizeof(ov));
@@ -85,7 +79,7 @@ int daemon_load(struct daemon *d, int idx)
 	if (r < 0) {
 		if (ie.file[0] == '\0')
 			copy_name(ie.file, sizeof(ie.file), d->opt.config_path);
-		log_ini_error(LOG_ERR, "configuration error: ", &ie, r);
+		log_diag(LOG_ERR, "configuration error: ", &ie, r);
 		return GRIPD_EXIT_CONFIG;
 	}
 	if (load_dbc(&s->dbc_in, s->config.dbc_input, &s->config, &s->config.dbc_input_where,
@@ -100,7 +94,7 @@ int daemon_load(struct daemon *d, int idx)
 		if (ie.file[0] == '\0')
 			copy_name(ie.file, sizeof(ie.file), s->config.path);
 		/* -EBADMSG: a DBC part the configuration uses is wrong (dbcuse.h) */
-		log_ini_error(LOG_ERR, r == -EBADMSG ? "DBC error: " : "configuration error: ", &ie, r);
+		log_diag(LOG_ERR, r == -EBADMSG ? "DBC error: " : "configuration error: ", &ie, r);
 		return r == -EBADMSG ? GRIPD_EXIT_DBC : GRIPD_EXIT_CONFIG;
 	}
 	for (unsigned n = 0; dbcuse_warning(&s->service, &s->config, n, ie.msg, sizeof(ie.msg)) > 0; n++)

@@ -63,6 +63,7 @@ static int missing_key(struct reader *r, const char *sec, const char *key)
 	const char *unused;
 
 	ini_get_str(r->ini, sec, key, &unused, r->err);
+	r->err->code = -EINVAL;
 	return -EINVAL;
 }
 
@@ -196,6 +197,7 @@ static int read_named_sections(struct reader *r)
 			if (c->n_messages == CONFIG_MSG_MAX) {
 				config_error_at(c, &w, r->err, "more than %d [Message] sections",
 						CONFIG_MSG_MAX);
+				r->err->code = -ENOSPC;
 				return -ENOSPC;
 			}
 			k = config_read_message(r, s, &c->messages[c->n_messages]);
@@ -206,6 +208,7 @@ static int read_named_sections(struct reader *r)
 			if (c->n_outputs == CONFIG_OUT_MAX) {
 				config_error_at(c, &w, r->err, "more than %d [Output] sections",
 						CONFIG_OUT_MAX);
+				r->err->code = -ENOSPC;
 				return -ENOSPC;
 			}
 			k = config_read_output(r, s, &c->outputs[c->n_outputs]);
@@ -296,9 +299,9 @@ static void apply_override(struct gripd_config *c, const struct config_override 
 /* Parse with ini into a scratch config, copy out only on success. */
 static int load(struct gripd_config *ret, const char *name, const char *dir, const char *path,
 		const char *buf, size_t len, const struct config_override *ov,
-		struct ini_error *err)
+		struct diag *err)
 {
-	struct ini_error dummy;
+	struct diag dummy;
 	struct ini_entry *entries;
 	struct ini_section *sections;
 	struct gripd_config *c;
@@ -308,7 +311,7 @@ static int load(struct gripd_config *ret, const char *name, const char *dir, con
 
 	if (!err)
 		err = &dummy;
-	memset(err, 0, sizeof(*err));
+	diag_clear(err);
 	entries = calloc(CONFIG_INI_ENTRIES_MAX, sizeof(*entries));
 	sections = calloc(CONFIG_INI_SECTIONS_MAX, sizeof(*sections));
 	c = malloc(sizeof(*c));
@@ -317,6 +320,7 @@ static int load(struct gripd_config *ret, const char *name, const char *dir, con
 		free(sections);
 		free(c);
 		config_err_at(err, name, 0, "out of memory");
+		err->code = -ENOMEM;
 		return -ENOMEM;
 	}
 	ini_init(&ini, entries, CONFIG_INI_ENTRIES_MAX, sections, CONFIG_INI_SECTIONS_MAX);
@@ -344,16 +348,13 @@ static int load(struct gripd_config *ret, const char *name, const char *dir, con
 }
 
 int config_load(struct gripd_config *ret, const char *path, const struct config_override *ov,
-		struct ini_error *err)
+		struct diag *err)
 {
 	char dir[CONFIG_PATH_MAX];
 	const char *slash = strrchr(path, '/');
 
 	if (strlen(path) >= CONFIG_PATH_MAX) {
-		if (err) {
-			memset(err, 0, sizeof(*err));
-			snprintf(err->msg, sizeof(err->msg), "config file name too long");
-		}
+		diag_set(err, NULL, 0, 0, -ENAMETOOLONG, "config file name too long");
 		return -ENAMETOOLONG;
 	}
 	if (!slash)
@@ -367,7 +368,7 @@ int config_load(struct gripd_config *ret, const char *path, const struct config_
 
 int config_load_buffer(struct gripd_config *ret, const char *name, const char *dir,
 		       const char *buf, size_t len, const struct config_override *ov,
-		       struct ini_error *err)
+		       struct diag *err)
 {
 	return load(ret, name, dir, NULL, buf, len, ov, err);
 }
@@ -383,9 +384,9 @@ const struct config_message *config_find_message(const struct gripd_config *c, c
 }
 
 int config_error_at(const struct gripd_config *c, const struct config_where *w,
-		    struct ini_error *err, const char *fmt, ...)
+		    struct diag *err, const char *fmt, ...)
 {
-	char what[INI_MSG_MAX];
+	char what[DIAG_MSG_MAX];
 	va_list ap;
 
 	if (!err)

@@ -20,7 +20,7 @@ struct reader {
 	struct ini *ini;
 	struct gripd_config *c;
 	const char *dir;              /* relative paths are resolved against this */
-	struct ini_error *err;
+	struct diag *err;
 };
 
 /* --- config_value.c: units, errors, entries' values -------------------------------- */
@@ -28,8 +28,8 @@ struct reader {
 /* The unit names accepted for a quantity, for messages ("deg, rad"). */
 const char *config_quantity_units(enum config_quantity q);
 
-/* "file:line: what" (line 0: "file: what"), truncated to the buffer. */
-void config_err_at(struct ini_error *err, const char *file, uint32_t line, const char *fmt, ...)
+/* *err at file:line (line 0: the file as a whole), code -EINVAL; err may be NULL. */
+void config_err_at(struct diag *err, const char *file, uint32_t line, const char *fmt, ...)
 	__attribute__((format(printf, 4, 5)));
 
 void config_where_set(struct config_where *w, const struct ini_entry *e);

@@ -107,29 +107,18 @@ int config_parse_timespan(const char *s, int64_t *ret_us)
 
 /* --- errors ---------------------------------------------------------------------- */
 
-/* "file:line: what" (line 0: "file: what"), truncated to the buffer. */
-void config_err_at(struct ini_error *err, const char *file, uint32_t line, const char *fmt, ...)
+/* what at file:line (line 0: the file as a whole), code -EINVAL. */
+void config_err_at(struct diag *err, const char *file, uint32_t line, const char *fmt, ...)
 {
+	char what[DIAG_MSG_MAX];
 	va_list ap;
-	size_t n;
-	int k;
 
 	if (!err)
 		return;
-	memset(err, 0, sizeof(*err));
-	k = snprintf(err->file, sizeof(err->file), "%.*s", (int)sizeof(err->file) - 1, file);
-	(void)k;
-	if (line)
-		k = snprintf(err->msg, sizeof(err->msg), "%.200s:%u: ", file, line);
-	else
-		k = snprintf(err->msg, sizeof(err->msg), "%.200s: ", file);
-	n = k > 0 ? (size_t)k : 0;
-	if (n >= sizeof(err->msg))
-		return;
-	err->line = line;
 	va_start(ap, fmt);
-	vsnprintf(err->msg + n, sizeof(err->msg) - n, fmt, ap);
+	vsnprintf(what, sizeof(what), fmt, ap);
 	va_end(ap);
+	diag_set(err, file, line, 0, -EINVAL, "%s", what);
 }
 
 /* --- reading an entry's value ---------------------------------------------------- */

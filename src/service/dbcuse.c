@@ -24,21 +24,18 @@ static void user_text(const struct user *u, char *buf, size_t size)
 		snprintf(buf, size, "[%s], %.120s:%u", u->at->section, u->c->path, (unsigned)u->at->line);
 }
 
-static int refuse(const struct user *u, struct dbc_where at, struct ini_error *err,
+static int refuse(const struct user *u, struct dbc_where at, struct diag *err,
 		  const char *what, const char *name, enum dbc_flaw f, const char *detail)
 {
 	char by[INI_NAME_MAX * 2 + INI_PATH_MAX];
 
 	user_text(u, by, sizeof(by));
-	snprintf(err->file, sizeof(err->file), "%s", u->dbc_path);
-	err->line = at.line;
-	err->column = at.column;
-	snprintf(err->msg, sizeof(err->msg), "%s %s, which %.200s uses, has %s%s", what, name, by,
-		 dbc_flaw_name(f), detail);
+	diag_set(err, u->dbc_path, at.line, at.column, -EBADMSG, "%s %s, which %.200s uses, has %s%s",
+		 what, name, by, dbc_flaw_name(f), detail);
 	return -EBADMSG;
 }
 
-static int check_signal(const struct user *u, const struct dbc_signal *sig, struct ini_error *err)
+static int check_signal(const struct user *u, const struct dbc_signal *sig, struct diag *err)
 {
 	struct dbc_where at;
 	char detail[96];
@@ -66,7 +63,7 @@ static int check_signal(const struct user *u, const struct dbc_signal *sig, stru
 	return 0;
 }
 
-static int check_message(const struct user *u, const struct dbc_message *m, struct ini_error *err)
+static int check_message(const struct user *u, const struct dbc_message *m, struct diag *err)
 {
 	struct dbc_where at;
 	char detail[96];
@@ -87,7 +84,7 @@ static int check_message(const struct user *u, const struct dbc_message *m, stru
 }
 
 static int check_inputs(const struct service *s, const struct gripd_config *c, const struct dbc *db,
-			struct ini_error *err)
+			struct diag *err)
 {
 	struct user u = { c, c->dbc_input, NULL };
 	int i, k;
@@ -125,7 +122,7 @@ static int check_inputs(const struct service *s, const struct gripd_config *c, c
 }
 
 static int check_outputs(const struct service *s, const struct gripd_config *c, const struct dbc *db,
-			 struct ini_error *err)
+			 struct diag *err)
 {
 	struct user u = { c, c->dbc_output, NULL };
 	int i, e, k;
@@ -147,7 +144,7 @@ static int check_outputs(const struct service *s, const struct gripd_config *c, 
 }
 
 int dbcuse_check(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
-		 const struct dbc *out_dbc, struct ini_error *err)
+		 const struct dbc *out_dbc, struct diag *err)
 {
 	int k = check_inputs(s, c, in_dbc, err);
 

@@ -24,7 +24,7 @@ const char *inputs_verdict_name(enum inputs_verdict v)
 /* A signal of the channel's message, by the name in the config. */
 static int resolve(const struct gripd_config *c, const struct config_where *w, const struct dbc *db,
 		   const struct dbc_message *msg, const char *name, unsigned max_bits,
-		   const struct dbc_signal **ret, struct ini_error *err)
+		   const struct dbc_signal **ret, struct diag *err)
 {
 	const struct dbc_signal *sig = dbc_find_signal(db, msg, name);
 
@@ -42,7 +42,7 @@ static int resolve(const struct gripd_config *c, const struct config_where *w, c
 }
 
 int inputs_init(struct inputs_channel *ch, const struct gripd_config *c, enum config_input in,
-		const struct dbc *db, uint32_t msg_index, struct ini_error *err)
+		const struct dbc *db, uint32_t msg_index, struct diag *err)
 {
 	const struct config_channel *cc = &c->channels[in];
 	const struct dbc_message *msg = &db->messages[msg_index];

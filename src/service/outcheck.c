@@ -42,7 +42,7 @@ static bool holds(const struct dbc_signal *sig, double v)
 }
 
 static int check_output(const struct service_output *o, const struct config_output *co,
-			const struct gripd_config *c, struct ini_error *err)
+			const struct gripd_config *c, struct diag *err)
 {
 	uint8_t mask[CONFIG_EST_X_MAX][DBC_MAX_PAYLOAD], prot[DBC_MAX_PAYLOAD];
 	size_t len = o->length;
@@ -93,7 +93,7 @@ static int check_output(const struct service_output *o, const struct config_outp
 	return 0;
 }
 
-int outcheck_outputs(const struct service *s, const struct gripd_config *c, struct ini_error *err)
+int outcheck_outputs(const struct service *s, const struct gripd_config *c, struct diag *err)
 {
 	int i, k;
 

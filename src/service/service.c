@@ -24,7 +24,7 @@ static const struct dbc_message *find_message(const struct dbc *db, const char *
 }
 
 static int init_messages(struct service *s, const struct gripd_config *c, const struct dbc *db,
-			 struct ini_error *err)
+			 struct diag *err)
 {
 	int i, k;
 
@@ -64,7 +64,7 @@ static int init_messages(struct service *s, const struct gripd_config *c, const 
 }
 
 static int init_channels(struct service *s, const struct gripd_config *c, const struct dbc *db,
-			 struct ini_error *err)
+			 struct diag *err)
 {
 	int i, j, k;
 
@@ -155,7 +155,7 @@ static int estimate_state(int e)
  */
 static int check_range(const struct service *s, const struct gripd_config *c,
 		       const struct config_output *co, int e, const struct dbc_signal *sig,
-		       double scale, double offset, struct ini_error *err)
+		       double scale, double offset, struct diag *err)
 {
 	static const char *const mu_keys[2] = { "MuMin", "MuMax" };
 	static const char *const c_keys[2] = { "StiffnessScaleMin", "StiffnessScaleMax" };
@@ -221,7 +221,7 @@ static int check_range(const struct service *s, const struct gripd_config *c,
 
 /* Every output signal against the configured filter's ranges (check_range). */
 static int check_ranges(const struct service *s, const struct gripd_config *c,
-			struct ini_error *err)
+			struct diag *err)
 {
 	int i, e;
 
@@ -235,7 +235,7 @@ static int check_ranges(const struct service *s, const struct gripd_config *c,
 }
 
 static int init_outputs(struct service *s, const struct gripd_config *c, const struct dbc *db,
-			struct ini_error *err)
+			struct diag *err)
 {
 	int i, e;
 
@@ -302,7 +302,7 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 
 /* Plausibility and consistency (plaus.c, consist.c): their configuration
  * was range-checked key by key; what is left is the combination. */
-static int monitors_init(struct service *s, const struct gripd_config *c, struct ini_error *err)
+static int monitors_init(struct service *s, const struct gripd_config *c, struct diag *err)
 {
 	const char *field = NULL;
 	struct config_where w = { 0 };
@@ -326,7 +326,7 @@ static int monitors_init(struct service *s, const struct gripd_config *c, struct
 }
 
 int service_init(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
-		 const struct dbc *out_dbc, struct ini_error *err)
+		 const struct dbc *out_dbc, struct diag *err)
 {
 	const struct service_msg *trig;
 	const struct dbc_message *dm;

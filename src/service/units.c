@@ -70,7 +70,7 @@ static bool same_conversion(double scale_a, double offset_a, double scale_b, dou
 
 /* One input: ch's conversion, or -EINVAL with *err. */
 static int check_one(struct inputs_channel *ch, const struct gripd_config *c, enum config_input in,
-		     struct ini_error *err)
+		     struct diag *err)
 {
 	const struct config_channel *cc = &c->channels[in];
 	enum config_quantity want = config_input_quantity(in), q = CONFIG_Q_INVALID, qa;
@@ -128,7 +128,7 @@ static int check_one(struct inputs_channel *ch, const struct gripd_config *c, en
 }
 
 int units_check_inputs(struct inputs_channel ch[CONFIG_IN_X_MAX], const struct gripd_config *c,
-		       struct ini_error *err)
+		       struct diag *err)
 {
 	int in, k;
 

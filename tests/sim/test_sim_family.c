@@ -25,7 +25,7 @@ static struct sim_esp esp;
 static int setup(void **state)
 {
 	(void)state;
-	struct dbc_error derr;
+	struct diag derr;
 	char err[256];
 	if (sim_esp_load_dbc(&db, NULL, &derr) < 0 || sim_esp_init(&esp, &db, err, sizeof(err)) < 0)
 		return -1;
@@ -219,7 +219,7 @@ static void test_sensor_offsets_from_file(void **state)
 	(void)state;
 	struct sim_vehicle_params vp, vp2;
 	struct sim_sensor_params sp, sp2, def;
-	struct ini_error ierr;
+	struct diag ierr;
 	sim_sensor_default_params(&def);
 	/* truth.ini holds the compiled sensor defaults */
 	if (sim_truthfile_load_all(GRIPSIM_TRUTH_INI, &vp, &sp, &ierr) < 0)

@@ -43,7 +43,7 @@ static int crc_ok(const struct sim_frame *f)
 static int setup(void **state)
 {
 	(void)state;
-	struct dbc_error derr;
+	struct diag derr;
 	char err[256];
 	if (sim_esp_load_dbc(&db, NULL, &derr) < 0 || sim_esp_init(&esp, &db, err, sizeof(err)) < 0)
 		return -1;

@@ -13,6 +13,15 @@
 
 #include "sim_truthfile.h"
 
+/* The diagnostic as a user reads it: "file:line:column: message". */
+static const char *text_of(const struct diag *d)
+{
+	static char buf[DIAG_FILE_MAX + DIAG_MSG_MAX + 48];
+
+	diag_format(d, buf, sizeof(buf));
+	return buf;
+}
+
 #define N_DOUBLES (sizeof(struct sim_vehicle_params) / sizeof(double))
 _Static_assert(sizeof(struct sim_vehicle_params) % sizeof(double) == 0, "the parameters are all doubles");
 
@@ -25,7 +34,7 @@ static void test_file_matches_defaults(void **state)
 {
 	(void)state;
 	struct sim_vehicle_params def, file;
-	struct ini_error err;
+	struct diag err;
 	sim_vehicle_default_params(&def);
 	int rc = sim_truthfile_load(GRIPSIM_TRUTH_INI, &file, &err);
 	if (rc < 0)
@@ -67,11 +76,11 @@ static void expect_error(const char *text, const char *want)
 	struct sim_vehicle_params p;
 	memset(&p, 0x5A, sizeof(p));
 	struct sim_vehicle_params before = p;
-	struct ini_error err;
+	struct diag err;
 	int rc = sim_truthfile_load(path, &p, &err);
 	assert_true(rc < 0);
-	if (!strstr(err.msg, want))
-		fail_msg("error '%s' does not contain '%s'", err.msg, want);
+	if (!strstr(text_of(&err), want))
+		fail_msg("error '%s' does not contain '%s'", text_of(&err), want);
 	assert_memory_equal(&p, &before, sizeof(p)); /* untouched on failure */
 	remove(path);
 }
@@ -116,7 +125,7 @@ static void test_awd_and_time_span(void **state)
 {
 	(void)state;
 	struct sim_vehicle_params def, file;
-	struct ini_error err;
+	struct diag err;
 	sim_vehicle_default_params(&def);
 	def.drive_front_share = 0.4;
 	def.load_lag_s = 0.125;

@@ -27,7 +27,7 @@ static char fix_in_text[FIX_TEXT_MAX], fix_out_text[FIX_TEXT_MAX], fix_conf_text
 static struct dbc fix_in, fix_out;
 static struct gripd_config fix_cfg;
 static struct service fix_svc;
-static struct ini_error fix_err;
+static struct diag fix_err;
 
 static void fix_read(const char *rel, char *dst)
 {
@@ -83,7 +83,7 @@ static int fix_start(const struct edit *in_edits, const struct edit *out_edits,
 		     const struct edit *conf_edits)
 {
 	struct config_override ov = { .dbc_input = "in.dbc", .dbc_output = "out.dbc" };
-	struct dbc_error de;
+	struct diag de;
 	char conf_dir[600];
 
 	fix_apply(fix_in_text, fix_dbc, in_edits);
@@ -93,14 +93,14 @@ static int fix_start(const struct edit *in_edits, const struct edit *out_edits,
 	    dbc_parse_buffer(&fix_out, fix_out_text, strlen(fix_out_text), "out.dbc", &de) < 0) {
 		char msg[512];
 
-		dbc_error_format(&de, msg, sizeof(msg));
+		diag_format(&de, msg, sizeof(msg));
 		fail_msg("DBC: %s", msg);
 	}
 	snprintf(conf_dir, sizeof(conf_dir), "%s/conf", fix_dir);
 	memset(&fix_err, 0, sizeof(fix_err));
 	if (config_load_buffer(&fix_cfg, "gripd.conf", conf_dir, fix_conf_text, strlen(fix_conf_text),
 			       &ov, &fix_err) < 0)
-		fail_msg("configuration: %s:%u: %s", fix_err.file, fix_err.line, fix_err.msg);
+		fail_msg("configuration: %s:%u: %s", fix_err.file, (unsigned)fix_err.line, fix_err.msg);
 	memset(&fix_err, 0, sizeof(fix_err));
 	return service_init(&fix_svc, &fix_cfg, &fix_in, &fix_out, &fix_err);
 }
@@ -112,7 +112,7 @@ static void fix_expect_ok(const struct edit *in_edits, const struct edit *out_ed
 	int k = fix_start(in_edits, out_edits, conf_edits);
 
 	if (k < 0)
-		fail_msg("service_init refused: %s:%u:%u: %s", fix_err.file, fix_err.line, fix_err.column,
+		fail_msg("service_init refused: %s:%u:%u: %s", fix_err.file, (unsigned)fix_err.line, fix_err.column,
 			 fix_err.msg);
 }
 
@@ -126,7 +126,7 @@ static void fix_expect_error(const struct edit *in_edits, const struct edit *out
 {
 	int k = fix_start(in_edits, out_edits, conf_edits);
 
-	print_message("  -> %s:%u:%u: %s\n", fix_err.file, fix_err.line, fix_err.column, fix_err.msg);
+	print_message("  -> %s:%u:%u: %s\n", fix_err.file, (unsigned)fix_err.line, fix_err.column, fix_err.msg);
 	assert_int_equal(k, strcmp(file, "gripd.conf") == 0 ? -EINVAL : -EBADMSG);
 	assert_string_equal(fix_err.file, file);
 	assert_true(fix_err.line > 0);

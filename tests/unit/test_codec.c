@@ -327,7 +327,7 @@ static void test_message_round_trip(void **state)
 		" SG_ ACCEL_Y : 33|10@0+ (0.03589,-18.375) [0|65535] \"m/s^2\" XXX\n"
 		" SG_ YAW_RATE : 1|10@0+ (0.244,-125) [0|65535] \"deg/s\" XXX\n"
 		" SG_ ACCEL_X : 17|10@0+ (0.03589,-18.375) [0|65535] \"m/s^2\" XXX\n";
-	struct dbc_error err;
+	struct diag err;
 	assert_int_equal(dbc_parse_buffer(&db, text, sizeof(text) - 1, "inline", &err), 0);
 	uint8_t frame[8], before[8], mask[8];
 	for (unsigned round = 0; round < ROUNDS; round++) {

@@ -16,6 +16,15 @@
 
 #define NAME "test.conf"
 
+/* The diagnostic as a user reads it: "file:line:column: message". */
+static const char *text_of(const struct diag *d)
+{
+	static char buf[DIAG_FILE_MAX + DIAG_MSG_MAX + 48];
+
+	diag_format(d, buf, sizeof(buf));
+	return buf;
+}
+
 /* |a - b| <= eps, with both values printed when it fails. */
 #define assert_near(a, b, eps) near_check((a), (b), (eps), #a, __FILE__, __LINE__)
 static void near_check(double a, double b, double eps, const char *what, const char *file, int line)
@@ -132,7 +141,7 @@ static uint32_t line_of(const char *text, const char *mark)
 	return line;
 }
 
-static int load_text(const char *text, struct gripd_config *c, struct ini_error *err)
+static int load_text(const char *text, struct gripd_config *c, struct diag *err)
 {
 	return config_load_buffer(c, NAME, "/etc/gripd", text, strlen(text), NULL, err);
 }
@@ -142,7 +151,7 @@ static void test_base_and_defaults(void **state)
 	static struct gripd_config c;
 	struct vehicle_params vp;
 	struct observer_tuning tu;
-	struct ini_error err;
+	struct diag err;
 	const struct config_channel *ch;
 
 	(void)state;
@@ -218,7 +227,7 @@ static void test_base_and_defaults(void **state)
 static void test_sign_magnitude_and_lists(void **state)
 {
 	static struct gripd_config c;
-	struct ini_error err;
+	struct diag err;
 	char *t = edit("Qualifier=ESP_DYN_QBIT_YAW\nNotAvailable=-32768\n",
 		       "Qualifier=ESP_DYN_QBIT_YAW\nQualifierBad=0x0\nNotAvailable=16383, 0x3FFE -1\n"
 		       "SignSignal=ESP_DYN_QBIT_AX\nSignNegative=0\nAddSignal=ESP_DYN_AY\n"
@@ -243,7 +252,7 @@ static void test_sign_magnitude_and_lists(void **state)
 static void test_messages_and_vehicle_keys(void **state)
 {
 	static struct gripd_config c;
-	struct ini_error err;
+	struct diag err;
 	char *t = edit("[Message ESP_STEERING]\nE2E=none\nTimeout=45ms\n",
 		       "[Message ESP_STEERING]\nE2E=profile2\n"
 		       "DataIDs=1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 0xFF\nCounter=no\n"
@@ -283,7 +292,7 @@ static void test_messages_and_vehicle_keys(void **state)
 static void test_profile_layouts(void **state)
 {
 	static struct gripd_config c;
-	struct ini_error err;
+	struct diag err;
 	char *t = edit("[Message ESP_STEERING]\nE2E=none\nTimeout=45ms\n",
 		       "[Message ESP_STEERING]\nE2E=profile1\nDataID=0x0123\nDataIDMode=nibble\n"
 		       "CRCOffset=56\nCounterOffset=4\nDataIDNibbleOffset=12\n");
@@ -332,7 +341,7 @@ static void test_every_field_has_its_key(void **state)
 	static const char *const zeros[] = { "YawRate", "Steer", "Ay", "AyGain" };
 	_Static_assert(sizeof(zeros) / sizeof(zeros[0]) == OBS_ZERO_N, "a key per sensor zero");
 	char text[8192], repl[4096];
-	struct ini_error err;
+	struct diag err;
 	size_t i, n = 0;
 	char *t;
 
@@ -363,7 +372,7 @@ static void test_every_field_has_its_key(void **state)
 	snprintf(text, sizeof(text), "%s", t);
 	free(t);
 	if (load_text(text, &c, &err) < 0)
-		fail_msg("%s", err.msg);
+		fail_msg("%s", text_of(&err));
 	assert_int_equal(load_text(base, &d, &err), 0);
 #define DIFFERS(f) assert_true(c.f != d.f)
 	DIFFERS(vehicle.mass_kg); DIFFERS(vehicle.yaw_inertia_kgm2); DIFFERS(vehicle.l1_m);
@@ -631,7 +640,7 @@ static void test_errors(void **state)
 	(void)state;
 	for (i = 0; i < sizeof(bad_cases) / sizeof(bad_cases[0]); i++) {
 		const struct bad_case *bc = &bad_cases[i];
-		struct ini_error err;
+		struct diag err;
 		char *t;
 		uint32_t line;
 		int k;
@@ -642,7 +651,7 @@ static void test_errors(void **state)
 		memset(&err, 0, sizeof(err));
 		k = load_text(t, &c, &err);
 		line = bc->mark ? line_of(t, bc->mark) : 0;
-		print_message("case %zu: %s\n", i, err.msg);
+		print_message("case %zu: %s\n", i, text_of(&err));
 		assert_true(k < 0);
 		/* outputs untouched on failure */
 		assert_memory_equal(&c, &before, sizeof(c));
@@ -650,13 +659,15 @@ static void test_errors(void **state)
 		if (bc->mark)
 			assert_true(line > 0);
 		assert_int_equal(err.line, line);
-		assert_non_null(strstr(err.msg, NAME));
-		assert_non_null(strstr(err.msg, bc->what));
+		assert_int_equal(err.code, k);
+		assert_null(strstr(err.msg, NAME)); /* the message is without its position */
+		assert_non_null(strstr(text_of(&err), NAME));
+		assert_non_null(strstr(text_of(&err), bc->what));
 		if (line) {
 			char prefix[64];
 
 			snprintf(prefix, sizeof(prefix), "%s:%u:", NAME, line);
-			assert_true(strncmp(err.msg, prefix, strlen(prefix)) == 0);
+			assert_true(strncmp(text_of(&err), prefix, strlen(prefix)) == 0);
 		}
 		free(t);
 	}
@@ -666,7 +677,7 @@ static void test_override_and_files(void **state)
 {
 	static struct gripd_config c;
 	struct config_override ov = { .if_input = "can1", .dbc_input = "/x/car.dbc" };
-	struct ini_error err;
+	struct diag err;
 	char dir[512], path[600];
 	const char *slash;
 	static const char *const confs[] = { "gripd-sim.conf", "vw-mqb.conf", "toyota-rav4.conf" };
@@ -687,7 +698,7 @@ static void test_override_and_files(void **state)
 		snprintf(path, sizeof(path), "%s/%s", dir, confs[i]);
 		memset(&err, 0, sizeof(err));
 		if (config_load(&c, path, NULL, &err) < 0)
-			fail_msg("%s: %s", path, err.msg);
+			fail_msg("%s: %s", path, text_of(&err));
 		assert_non_null(strstr(c.dbc_output, "/../dbc/gripd.dbc"));
 		assert_int_equal(c.n_outputs, 5);
 		/* the friction in use and what was learned go out in every shipped file */
@@ -708,7 +719,7 @@ static void test_override_and_files(void **state)
 	/* A file that does not exist: errno and the name. */
 	memset(&err, 0, sizeof(err));
 	assert_int_equal(config_load(&c, "/nonexistent/gripd.conf", NULL, &err), -ENOENT);
-	assert_non_null(strstr(err.msg, "/nonexistent/gripd.conf"));
+	assert_non_null(strstr(text_of(&err), "/nonexistent/gripd.conf"));
 }
 
 int main(void)

@@ -17,7 +17,7 @@
 #include "gripd/dbc.h"
 
 static struct dbc db;
-static struct dbc_error err;
+static struct diag err;
 
 static int parse(const char *text)
 {
@@ -29,7 +29,7 @@ static void parse_ok(const char *text)
 	int r = parse(text);
 	if (r != 0) {
 		char msg[512];
-		dbc_error_format(&err, msg, sizeof(msg));
+		diag_format(&err, msg, sizeof(msg));
 		print_error("unexpected parse error %d: %s\n", r, msg);
 	}
 	assert_int_equal(r, 0);
@@ -40,14 +40,14 @@ static void expect_error(const char *text, int code, unsigned line, unsigned col
 {
 	int r = parse(text);
 	char msg[512];
-	dbc_error_format(&err, msg, sizeof(msg));
-	if (r != code || err.line != line || err.column != col || !strstr(err.expected, needle))
+	diag_format(&err, msg, sizeof(msg));
+	if (r != code || err.line != line || err.column != col || !strstr(err.msg, needle))
 		print_error("got %d \"%s\"; wanted %d at %u:%u with \"%s\"\n", r, msg, code, line, col, needle);
 	assert_int_equal(r, code);
 	assert_int_equal(err.code, code);
 	assert_int_equal(err.line, line);
 	assert_int_equal(err.column, col);
-	assert_non_null(strstr(err.expected, needle));
+	assert_non_null(strstr(err.msg, needle));
 	assert_string_equal(err.file, "test.dbc");
 	assert_int_equal(db.n_messages, 0); /* emptied on failure */
 	assert_int_equal(db.n_signals, 0);
@@ -680,7 +680,7 @@ static void test_gripd_dbc(void **state)
 	int r = dbc_parse_file(&db, path, &err);
 	if (r < 0) {
 		char msg[512];
-		dbc_error_format(&err, msg, sizeof(msg));
+		diag_format(&err, msg, sizeof(msg));
 		print_error("%s\n", msg);
 	}
 	assert_int_equal(r, 0);
@@ -814,13 +814,13 @@ static void test_file_errors(void **state)
 	assert_int_equal(err.code, -ENOENT);
 	assert_int_equal(err.line, 0);
 	char msg[512];
-	dbc_error_format(&err, msg, sizeof(msg));
+	diag_format(&err, msg, sizeof(msg));
 	assert_string_equal(msg, "/nonexistent/gripd.dbc: expected a readable file: No such file or directory");
 	assert_int_equal(dbc_parse_file(&db, "/", &err), -EINVAL);
 
 	/* a syntax error formats as file:line:column */
 	assert_int_equal(parse("BO_ 1 A 8 X\n"), -EINVAL);
-	dbc_error_format(&err, msg, sizeof(msg));
+	diag_format(&err, msg, sizeof(msg));
 	assert_string_equal(msg, "test.dbc:1:9: expected ':' after the message name");
 	/* no error struct: still a clean error code */
 	assert_int_equal(dbc_parse_buffer(&db, "BO_ 1 A 8 X\n", 12, NULL, NULL), -EINVAL);
@@ -845,7 +845,7 @@ static void test_every_prefix(void **state)
 			assert_int_equal(r, -EINVAL);
 			assert_true(err.line >= 1 && err.line <= 80);
 			assert_true(err.column >= 1);
-			assert_true(err.expected[0] != '\0');
+			assert_true(err.msg[0] != '\0');
 		}
 		free(copy);
 	}
@@ -906,9 +906,9 @@ static void test_mutations(void **state)
 			ok++;
 		} else {
 			rejected++;
-			if (r != -EINVAL || err.line < 1 || err.line > 90 || err.column < 1 || !err.expected[0])
+			if (r != -EINVAL || err.line < 1 || err.line > 90 || err.column < 1 || !err.msg[0])
 				print_error("seed %llu round %u: %d at %u:%u %s\n", (unsigned long long)seed, round, r,
-					    err.line, err.column, err.expected);
+					    (unsigned)err.line, err.column, err.msg);
 			assert_int_equal(r, -EINVAL);
 			assert_true(err.line >= 1 && err.line <= 90);
 			assert_true(err.column >= 1);

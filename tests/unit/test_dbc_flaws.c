@@ -20,11 +20,11 @@ static struct dbc db;
 
 static void parse_ok(const char *text)
 {
-	struct dbc_error err;
+	struct diag err;
 	char msg[512];
 
 	if (dbc_parse_buffer(&db, text, strlen(text), "t.dbc", &err) < 0) {
-		dbc_error_format(&err, msg, sizeof(msg));
+		diag_format(&err, msg, sizeof(msg));
 		fail_msg("unexpected parse error: %s", msg);
 	}
 }
@@ -122,13 +122,13 @@ static void test_gripd_dbc_clean(void **state)
 static void test_signal_in_empty_message(void **state)
 {
 	static const char text[] = "BU_: A\nBO_ 1 EMPTY: 0 A\n SG_ S : 0|1@1+ (1,0) [0|1] \"\" A\n";
-	struct dbc_error err;
+	struct diag err;
 
 	(void)state;
 	assert_int_equal(dbc_parse_buffer(&db, text, strlen(text), "t.dbc", &err), -EINVAL);
 	assert_int_equal(err.line, 3);
 	assert_int_equal(err.column, 10);
-	assert_non_null(strstr(err.expected, "0-byte frame"));
+	assert_non_null(strstr(err.msg, "0-byte frame"));
 }
 
 /* A second file parsed into the same storage (a SIGHUP reload) keeps nothing

@@ -18,11 +18,20 @@
 #define N_ENTRIES 16
 #define N_SECTIONS 8
 
+/* The diagnostic as a user reads it: "file:line:column: message". */
+static const char *text_of(const struct diag *d)
+{
+	static char buf[DIAG_FILE_MAX + DIAG_MSG_MAX + 48];
+
+	diag_format(d, buf, sizeof(buf));
+	return buf;
+}
+
 struct fixture {
 	struct ini ini;
 	struct ini_entry entries[N_ENTRIES];
 	struct ini_section sections[N_SECTIONS];
-	struct ini_error err;
+	struct diag err;
 };
 
 static struct fixture *fx_new(void)
@@ -117,12 +126,14 @@ static void test_errors(void **state)
 		struct fixture *f = fx_new();
 		int r = parse(f, cases[i].text);
 
-		print_message("case %zu: %s\n", i, f->err.msg);
+		print_message("case %zu: %s\n", i, text_of(&f->err));
 		assert_int_equal(r, cases[i].ret);
 		assert_string_equal(f->err.file, "t.ini");
 		assert_int_equal(f->err.line, cases[i].line);
 		assert_int_equal(f->err.column, cases[i].column);
+		assert_int_equal(f->err.code, r);
 		assert_non_null(strstr(f->err.msg, cases[i].what));
+		assert_true(strncmp(f->err.msg, "t.ini", 5) != 0); /* the position is apart */
 		free(f);
 	}
 }
@@ -136,7 +147,7 @@ static void test_nul_byte(void **state)
 	assert_int_equal(ini_parse_buffer(&f->ini, "t.ini", text, sizeof(text) - 1, &f->err), -EINVAL);
 	assert_int_equal(f->err.line, 2);
 	assert_int_equal(f->err.column, 6);
-	assert_string_equal(f->err.msg, "t.ini:2:6: unexpected NUL byte");
+	assert_string_equal(text_of(&f->err), "t.ini:2:6: unexpected NUL byte");
 	free(f);
 }
 
@@ -158,7 +169,7 @@ static void test_too_long(void **state)
 	assert_int_equal(parse(f, text), -ENAMETOOLONG);
 	assert_int_equal(f->err.line, 4);
 	assert_int_equal(f->err.column, 5);
-	assert_non_null(strstr(f->err.msg, "value longer than"));
+	assert_non_null(strstr(text_of(&f->err), "value longer than"));
 	free(f);
 
 	f = fx_new();
@@ -176,7 +187,7 @@ static void test_too_long(void **state)
 	assert_int_equal(parse(f, text), -ENAMETOOLONG);
 	assert_int_equal(f->err.line, 2);
 	assert_int_equal(f->err.column, 1);
-	assert_non_null(strstr(f->err.msg, "key longer than"));
+	assert_non_null(strstr(text_of(&f->err), "key longer than"));
 	free(f);
 }
 
@@ -194,7 +205,7 @@ static void test_table_full(void **state)
 	assert_int_equal(parse(f, text), -ENOSPC);
 	assert_int_equal(f->err.line, N_ENTRIES + 2);
 	assert_int_equal(f->err.column, 1);
-	assert_non_null(strstr(f->err.msg, "more than 16 entries"));
+	assert_non_null(strstr(text_of(&f->err), "more than 16 entries"));
 	assert_int_equal(f->ini.n_entries, N_ENTRIES);
 	free(f);
 
@@ -243,7 +254,7 @@ static void test_file(void **state)
 	unlink(path);
 
 	assert_int_equal(ini_parse_file(&f->ini, path, &f->err), -ENOENT);
-	assert_non_null(strstr(f->err.msg, "cannot open"));
+	assert_non_null(strstr(text_of(&f->err), "cannot open"));
 	free(f);
 }
 
@@ -279,11 +290,12 @@ static void test_getters(void **state)
 	assert_true(d == -3e-2);
 	d = 7.0;
 	assert_int_equal(ini_get_double(&f->ini, "v", "mass", 0.0, 1000.0, &d, &f->err), -ERANGE);
+	assert_int_equal(f->err.code, -ERANGE);
 	assert_true(d == 7.0);
 	assert_int_equal(f->err.line, 2);
-	assert_string_equal(f->err.msg, "t.ini:2: key 'mass' in [v]: 1500.5 is outside the range 0..1000");
+	assert_string_equal(text_of(&f->err), "t.ini:2: key 'mass' in [v]: 1500.5 is outside the range 0..1000");
 	assert_int_equal(ini_get_double(&f->ini, "v", "bad", 0.0, 1e9, &d, &f->err), -EINVAL);
-	assert_string_equal(f->err.msg, "t.ini:4: key 'bad' in [v]: expected a finite decimal number, got '12kg'");
+	assert_string_equal(text_of(&f->err), "t.ini:4: key 'bad' in [v]: expected a finite decimal number, got '12kg'");
 	assert_int_equal(ini_get_double(&f->ini, "v", "inf", -1e300, 1e300, &d, &f->err), -EINVAL);
 	assert_int_equal(f->err.line, 5);
 	assert_true(d == 7.0);
@@ -301,7 +313,7 @@ static void test_getters(void **state)
 	assert_int_equal(u, 511);
 	u = 7;
 	assert_int_equal(ini_get_uint(&f->ini, "v", "id", 0, 0xFF, &u, &f->err), -ERANGE);
-	assert_non_null(strstr(f->err.msg, "outside the range 0..255 (0x0..0xFF)"));
+	assert_non_null(strstr(text_of(&f->err), "outside the range 0..255 (0x0..0xFF)"));
 	assert_int_equal(ini_get_uint(&f->ini, "v", "idneg", 0, 0x7FF, &u, &f->err), -EINVAL);
 	assert_int_equal(f->err.line, 10);
 	assert_int_equal(ini_get_uint(&f->ini, "v", "idhex_bad", 0, 0x7FF, &u, &f->err), -EINVAL);
@@ -323,10 +335,11 @@ static void test_getters(void **state)
 	/* Missing key in an existing section, and a missing section. */
 	d = 3.0;
 	assert_int_equal(ini_get_double(&f->ini, "v", "nope", 0.0, 1.0, &d, &f->err), -ENOENT);
+	assert_int_equal(f->err.code, -ENOENT);
 	assert_true(d == 3.0);
-	assert_string_equal(f->err.msg, "t.ini:1: [v]: missing key 'nope'");
+	assert_string_equal(text_of(&f->err), "t.ini:1: [v]: missing key 'nope'");
 	assert_int_equal(ini_get_str(&f->ini, "w", "k", &s, &f->err), -ENOENT);
-	assert_string_equal(f->err.msg, "t.ini: missing section [w] (looking for key 'k')");
+	assert_string_equal(text_of(&f->err), "t.ini: missing section [w] (looking for key 'k')");
 	assert_null(ini_first_unused(&f->ini));
 	free(f);
 }
@@ -364,14 +377,14 @@ static void test_unused_and_repeats(void **state)
 	assert_non_null(e);
 	assert_string_equal(e->key, "wheelbsae");
 	assert_int_equal(ini_check_unused(&f->ini, &f->err), -EINVAL);
-	assert_string_equal(f->err.msg, "dropin.ini:3: unknown key 'wheelbsae' in [vehicle]");
+	assert_string_equal(text_of(&f->err), "dropin.ini:3: unknown key 'wheelbsae' in [vehicle]");
 	assert_int_equal(f->err.line, 3);
 	assert_int_equal(ini_entry_error(&f->ini, e, &f->err, "did you mean '%s'?", "wheelbase"), -EINVAL);
-	assert_string_equal(f->err.msg, "dropin.ini:3: key 'wheelbsae' in [vehicle]: did you mean 'wheelbase'?");
+	assert_string_equal(text_of(&f->err), "dropin.ini:3: key 'wheelbsae' in [vehicle]: did you mean 'wheelbase'?");
 
 	ini_get(&f->ini, "vehicle", "wheelbsae");
 	assert_int_equal(ini_check_unused(&f->ini, &f->err), -EINVAL);
-	assert_string_equal(f->err.msg, "dropin.ini:5: unknown key 'k' in [extra]");
+	assert_string_equal(text_of(&f->err), "dropin.ini:5: unknown key 'k' in [extra]");
 	ini_mark_section_used(&f->ini, "extra");
 	assert_null(ini_first_unused(&f->ini));
 	assert_int_equal(ini_check_unused(&f->ini, &f->err), 0);
@@ -411,16 +424,16 @@ static void test_uint_list(void **state)
 		assert_int_equal(w[4], 30);
 	}
 	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "ids", 0, 255, v, 4, &n, &f->err), -E2BIG);
-	assert_string_equal(f->err.msg, "t.ini:2: key 'ids' in [e2e]: more than 4 values");
+	assert_string_equal(text_of(&f->err), "t.ini:2: key 'ids' in [e2e]: more than 4 values");
 	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "one", 0, 255, v, 4, &n, &f->err), 0);
 	assert_int_equal(n, 1);
 	assert_int_equal(v[0], 0x86);
 	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "none", 0, 255, v, 4, &n, &f->err), 0);
 	assert_int_equal(n, 0);
 	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "bad", 0, 255, v, 4, &n, &f->err), -EINVAL);
-	assert_string_equal(f->err.msg, "t.ini:5: key 'bad' in [e2e]: value 2: expected an unsigned integer (decimal or 0x hex), got '0xZZ'");
+	assert_string_equal(text_of(&f->err), "t.ini:5: key 'bad' in [e2e]: value 2: expected an unsigned integer (decimal or 0x hex), got '0xZZ'");
 	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "big", 0, 255, v, 4, &n, &f->err), -ERANGE);
-	assert_non_null(strstr(f->err.msg, "value 3: 256 is outside the range 0..255"));
+	assert_non_null(strstr(text_of(&f->err), "value 3: 256 is outside the range 0..255"));
 	assert_int_equal(ini_get_uint(&f->ini, "e2e", "huge", 0, ULONG_MAX, v, &f->err), -ERANGE);
 	assert_int_equal(f->err.line, 7);
 	assert_int_equal(v[0], 0x86);
@@ -474,9 +487,9 @@ static void test_mutations(void **state)
 		} else {
 			bad++;
 			if (r != -EINVAL || f->err.line < 1 || f->err.line > lines || f->err.column < 1 ||
-			    f->err.column > INI_LINE_MAX + 1 || strncmp(f->err.msg, "m.ini:", 6) != 0)
-				fail_msg("seed %u iter %d: ret %d at %u:%u '%s'", seed, iter, r, f->err.line,
-					 f->err.column, f->err.msg);
+			    f->err.column > INI_LINE_MAX + 1 || strncmp(text_of(&f->err), "m.ini:", 6) != 0)
+				fail_msg("seed %u iter %d: ret %d at %u:%u '%s'", seed, iter, r, (unsigned)f->err.line,
+					 f->err.column, text_of(&f->err));
 		}
 		free(f);
 	}

@@ -15,6 +15,15 @@
 #include "gripd/dbc.h"
 #include "gripd/inputs.h"
 
+/* The diagnostic as a user reads it: "file:line:column: message". */
+static const char *text_of(const struct diag *d)
+{
+	static char buf[DIAG_FILE_MAX + DIAG_MSG_MAX + 48];
+
+	diag_format(d, buf, sizeof(buf));
+	return buf;
+}
+
 #define DEG (M_PI / 180.0)
 
 /* One message in both byte orders: a VW-like sign-magnitude yaw rate, a
@@ -36,7 +45,7 @@ static struct gripd_config cfg;
 
 static int setup(void **state)
 {
-	struct dbc_error err;
+	struct diag err;
 
 	(void)state;
 	return dbc_parse_buffer(&db, test_dbc, sizeof(test_dbc) - 1, "test.dbc", &err);
@@ -65,7 +74,7 @@ static void channel(struct inputs_channel *ch, enum config_input in, const char 
 		    const char *sign, const char *add, const char *qual, const char *unit)
 {
 	struct config_channel *cc = &cfg.channels[in];
-	struct ini_error err;
+	struct diag err;
 
 	config_defaults(&cfg);
 	snprintf(cfg.path, sizeof(cfg.path), "t.conf");
@@ -113,7 +122,7 @@ static void test_sign_magnitude(void **state)
 	assert_true(fabs(ch.value + 10.0 * DEG) < 1e-12);
 	/* a signed magnitude or a wide sign field is refused at init */
 	{
-		struct ini_error err;
+		struct diag err;
 
 		snprintf(cfg.channels[CONFIG_IN_YAW_RATE].signal, CONFIG_NAME_MAX, "SIGNED");
 		assert_int_equal(inputs_init(&ch, &cfg, CONFIG_IN_YAW_RATE, &db, 0, &err), -EINVAL);
@@ -208,14 +217,14 @@ static void test_invert_offset_na_qualifier_range(void **state)
 	assert_true(inputs_usable(&ch, 7000, 40000));
 	/* a signal the message does not have: the config key is named */
 	{
-		struct ini_error err;
+		struct diag err;
 
 		snprintf(cc->qualifier, CONFIG_NAME_MAX, "NOPE");
 		cc->qualifier_where.line = 17;
 		snprintf(cc->qualifier_where.key, INI_NAME_MAX, "Qualifier");
 		snprintf(cc->qualifier_where.section, INI_NAME_MAX, "AccelY");
 		assert_int_equal(inputs_init(&ch, &cfg, CONFIG_IN_AY, &db, 0, &err), -EINVAL);
-		assert_string_equal(err.msg, "t.conf:17: key 'Qualifier' in [AccelY]: message TEST of the "
+		assert_string_equal(text_of(&err), "t.conf:17: key 'Qualifier' in [AccelY]: message TEST of the "
 					     "input DBC has no signal NOPE");
 	}
 }

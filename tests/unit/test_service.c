@@ -25,6 +25,15 @@
 #define CYCLE_US 10000 /* every ESP message of gripd.dbc: 10 ms */
 #define DEG (M_PI / 180.0)
 
+/* The diagnostic as a user reads it: "file:line:column: message". */
+static const char *text_of(const struct diag *d)
+{
+	static char buf[DIAG_FILE_MAX + DIAG_MSG_MAX + 48];
+
+	diag_format(d, buf, sizeof(buf));
+	return buf;
+}
+
 static struct gripd_config cfg;  /* conf/gripd-sim.conf */
 static struct service svc;
 static char conf_path[600];
@@ -99,7 +108,7 @@ static void cycle(struct esp *e, unsigned skip, struct cycle *ret)
 
 static void setup_service(void)
 {
-	struct ini_error err;
+	struct diag err;
 
 	memset(&err, 0, sizeof(err));
 	if (service_init(&svc, &cfg, &db, &db, &err) < 0)
@@ -110,8 +119,8 @@ static int group_setup(void **state)
 {
 	char dir[512], dbc_path[600];
 	const char *slash = strrchr(__FILE__, '/');
-	struct dbc_error derr;
-	struct ini_error err;
+	struct diag derr;
+	struct diag err;
 
 	(void)state;
 	if (!slash)
@@ -120,7 +129,7 @@ static int group_setup(void **state)
 	snprintf(dbc_path, sizeof(dbc_path), "%s/dbc/gripd.dbc", dir);
 	snprintf(conf_path, sizeof(conf_path), "%s/conf/gripd-sim.conf", dir);
 	if (dbc_parse_file(&db, dbc_path, &derr) < 0) {
-		fprintf(stderr, "%s: %s\n", dbc_path, derr.expected);
+		fprintf(stderr, "%s: %s\n", dbc_path, derr.msg);
 		return -1;
 	}
 	if (config_load(&cfg, conf_path, NULL, &err) < 0) {
@@ -842,7 +851,7 @@ static void test_init_errors(void **state)
 {
 	static struct gripd_config c;
 	static struct dbc d2;
-	struct ini_error err;
+	struct diag err;
 	char want[700];
 	int k;
 
@@ -857,7 +866,7 @@ static void test_init_errors(void **state)
 		 cfg.channels[CONFIG_IN_YAW_RATE].signal_where.line);
 	print_message("%s\n", err.msg);
 	assert_true(cfg.channels[CONFIG_IN_YAW_RATE].signal_where.line > 0);
-	assert_true(strncmp(err.msg, want, strlen(want)) == 0);
+	assert_true(strncmp(text_of(&err), want, strlen(want)) == 0);
 	assert_non_null(strstr(err.msg, "no signal NOPE"));
 
 	/* a sign bit that is not one bit wide */
@@ -915,7 +924,7 @@ static void test_init_errors(void **state)
 	print_message("%s\n", err.msg);
 	snprintf(want, sizeof(want), "%s:%u: key 'Mu' in [Output GRIPD_SIDESLIP]: ", conf_path,
 		 cfg.outputs[0].signal_where[CONFIG_EST_MU].line);
-	assert_true(strncmp(err.msg, want, strlen(want)) == 0);
+	assert_true(strncmp(text_of(&err), want, strlen(want)) == 0);
 	assert_non_null(strstr(err.msg, "signal GRIPD_SS_MU of the output DBC carries 0..1.275"));
 	assert_non_null(strstr(err.msg, "MuMax=1.3 ([Tuning], the default): widen the signal or change MuMax="));
 	/* MuMax= set in the file: its line is named too */

@@ -6,6 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gripd/diag.h"
+
 /*
  * Syntax, line by line (after trimming blanks and tabs at both ends; a
  * trailing "\r" of a CRLF line end and a UTF-8 byte-order mark on the first
@@ -27,7 +29,6 @@
 #define INI_VALUE_MAX 512 /* values, including the NUL */
 #define INI_PATH_MAX 256  /* file names kept for messages, including the NUL */
 #define INI_FILES_MAX 8   /* files (or buffers) one struct ini may hold */
-#define INI_MSG_MAX 384   /* an error message, including the NUL */
 
 _Static_assert(INI_VALUE_MAX <= INI_LINE_MAX + 1, "a value fits on one line");
 
@@ -59,27 +60,19 @@ struct ini {
 	size_t n_files;
 };
 
-/* Where and what: msg is the full text, "file:line:column: what" (or
- * "file:line: ..." when no column applies, "file: ..." when no line). */
-struct ini_error {
-	char file[INI_PATH_MAX];
-	uint32_t line;   /* 0 if none */
-	uint32_t column; /* 0 if none */
-	char msg[INI_MSG_MAX];
-};
-
 void ini_init(struct ini *ini, struct ini_entry *entries, size_t entries_max,
 	      struct ini_section *sections, size_t sections_max);
 
 /* Append the entries of a file / a buffer (name is used in messages). More
  * than one file may be read into the same struct ini (drop-ins); sections
  * do not carry over from one file to the next. On error the entries read
- * so far stay, the error is described in *err and a negative errno is
+ * so far stay, the error is described in *err (struct diag: file, line,
+ * column, the message without them) and a negative errno is
  * returned: -EINVAL syntax, -ENOSPC a table is full, -ENAMETOOLONG a line
  * or field too long, or the errno of open/read. */
-int ini_parse_file(struct ini *ini, const char *path, struct ini_error *err);
+int ini_parse_file(struct ini *ini, const char *path, struct diag *err);
 int ini_parse_buffer(struct ini *ini, const char *name, const char *buf, size_t len,
-		     struct ini_error *err);
+		     struct diag *err);
 
 /* The file name an entry came from. */
 const char *ini_entry_file(const struct ini *ini, const struct ini_entry *e);
@@ -102,34 +95,35 @@ bool ini_has_section(const struct ini *ini, const char *section);
  *            ignore -ENOENT); the message names file and section
  *   -EINVAL  the value does not parse as the type
  *   -ERANGE  outside min..max
- * Messages read "file:line: key 'k' in [s]: ...". */
+ * Formatted (diag_format), messages read "file:line: key 'k' in [s]: ...";
+ * err->code is the errno returned. */
 int ini_get_str(struct ini *ini, const char *section, const char *key, const char **ret,
-		struct ini_error *err);
+		struct diag *err);
 int ini_get_double(struct ini *ini, const char *section, const char *key, double min,
-		   double max, double *ret, struct ini_error *err);
+		   double max, double *ret, struct diag *err);
 int ini_get_long(struct ini *ini, const char *section, const char *key, long min, long max,
-		 long *ret, struct ini_error *err);
+		 long *ret, struct diag *err);
 /* Decimal or 0x-prefixed hexadecimal, no sign. */
 int ini_get_uint(struct ini *ini, const char *section, const char *key, unsigned long min,
-		 unsigned long max, unsigned long *ret, struct ini_error *err);
+		 unsigned long max, unsigned long *ret, struct diag *err);
 /* A list of such integers separated by blanks and/or commas ("0xB4, 0xEF
  * ..."): up to ret_max of them into ret[], their number in *ret_n (0 for
  * an empty value). -E2BIG if there are more. */
 int ini_get_uint_list(struct ini *ini, const char *section, const char *key, unsigned long min,
 		      unsigned long max, unsigned long *ret, size_t ret_max, size_t *ret_n,
-		      struct ini_error *err);
+		      struct diag *err);
 /* 1 yes y true t on / 0 no n false f off, any case (systemd's words). */
 int ini_get_bool(struct ini *ini, const char *section, const char *key, bool *ret,
-		 struct ini_error *err);
+		 struct diag *err);
 
 /* The first entry no lookup has used (NULL if all were), and the same as
  * an error: -EINVAL with "file:line: unknown key 'k' in [s]", 0 if none. */
 const struct ini_entry *ini_first_unused(const struct ini *ini);
-int ini_check_unused(const struct ini *ini, struct ini_error *err);
+int ini_check_unused(const struct ini *ini, struct diag *err);
 
-/* For a consumer's own complaint about an entry: fills *err with
- * "file:line: key 'k' in [s]: <fmt...>" and returns -EINVAL. */
-int ini_entry_error(const struct ini *ini, const struct ini_entry *e, struct ini_error *err,
+/* For a consumer's own complaint about an entry: fills *err with the
+ * entry's file and line and "key 'k' in [s]: <fmt...>", returns -EINVAL. */
+int ini_entry_error(const struct ini *ini, const struct ini_entry *e, struct diag *err,
 		    const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 
 #endif

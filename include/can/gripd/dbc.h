@@ -6,6 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gripd/diag.h"
+
 /* Table maxima. Sized for the largest real file the project meets, opendbc's
  * VW MQB DBC: 113 messages, 1348 signals (41 in one message), 641 value-table
  * entries, 18 nodes and 29667 bytes of text (units, receivers, comments,
@@ -163,19 +165,13 @@ _Static_assert(DBC_MAX_SIGNAL_BITS <= UINT8_MAX, "length is 8 bits");
 _Static_assert(DBC_MAX_PAYLOAD <= UINT8_MAX, "message length is 8 bits");
 _Static_assert(DBC_POOL_BYTES <= UINT32_MAX, "text references are 32-bit offsets");
 
-/* Where and why a parse failed; the caller formats it (dbc_error_format). */
-struct dbc_error {
-	char file[256];     /* as given to the parser, truncated */
-	uint32_t line;      /* 1-based; 0 when no position applies (file not readable) */
-	uint32_t column;    /* 1-based byte column */
-	int code;           /* the negative errno the parser returned */
-	char expected[192]; /* "expected ..." or what is wrong, without file and position */
-};
-
 /* Parse a whole DBC text (len bytes, no NUL needed). name labels errors (may
  * be NULL). On success returns 0 with *db filled; on failure a negative errno
  * (-EINVAL syntax or meaning, -ENOSPC a table maximum, -ENOMEM) with *ret_err
- * (if not NULL) filled, and *db emptied. struct dbc is about 570 KiB: give it
+ * (if not NULL) filled, and *db emptied: the file as given (name, or
+ * "<buffer>"), the 1-based line and byte column (line 0 when no position
+ * applies), the errno and "expected ..." or what is wrong; diag_format gives
+ * "file:line:column: expected ...". struct dbc is about 570 KiB: give it
  * static storage or allocate it at start-up. The parser allocates about 80 KiB
  * of scratch state for the duration of the call (start-up only) and reads
  * numbers with strtod, so LC_NUMERIC must be "C" (the default). Signals may
@@ -186,16 +182,12 @@ struct dbc_error {
  * first, so a second file parsed into the same storage keeps nothing of the
  * first. */
 int dbc_parse_buffer(struct dbc *db, const char *buf, size_t len, const char *name,
-		     struct dbc_error *ret_err);
+		     struct diag *ret_err);
 
 /* Read and parse a file. Allocates a buffer for the file's bytes and frees it
  * before returning (start-up only). Errors as dbc_parse_buffer, plus the
  * negative errno of open/read/malloc. */
-int dbc_parse_file(struct dbc *db, const char *path, struct dbc_error *ret_err);
-
-/* "file:line:column: expected ..." into buf (always NUL-terminated); returns
- * what snprintf returns. */
-int dbc_error_format(const struct dbc_error *err, char *buf, size_t size);
+int dbc_parse_file(struct dbc *db, const char *path, struct diag *ret_err);
 
 /* The text of a reference (never NULL; "" for none). */
 const char *dbc_text(const struct dbc *db, dbc_text_ref ref);

@@ -16,8 +16,8 @@
  * The file is read once at start-up (config_load) into a struct gripd_config
  * of fixed size; nothing here is used at run time except the plain data it
  * leaves behind. Every key is documented in docs/gripd.conf.md. Errors name
- * file, line and key ("gripd.conf:12: key 'Unit' in [YawRate]: ..."), in
- * struct ini_error; unknown sections and keys are errors.
+ * file, line and key in a struct diag (formatted, "gripd.conf:12: key 'Unit'
+ * in [YawRate]: ..."); unknown sections and keys are errors.
  *
  * Units of the estimator inputs after conversion (ISO 8855 axes: x forward,
  * y left, z up; angles and rates positive counter-clockwise seen from above):
@@ -243,13 +243,13 @@ void config_defaults(struct gripd_config *ret);
  * -ENOSPC too many messages or outputs, -ENOMEM, or open/read errors.
  * *ret is left untouched on failure. ov may be NULL. */
 int config_load(struct gripd_config *ret, const char *path, const struct config_override *ov,
-		struct ini_error *err);
+		struct diag *err);
 
 /* The same from a buffer: name is used in messages, relative DBC paths are
  * resolved against dir (NULL: the current folder). */
 int config_load_buffer(struct gripd_config *ret, const char *name, const char *dir,
 		       const char *buf, size_t len, const struct config_override *ov,
-		       struct ini_error *err);
+		       struct diag *err);
 
 /* Unit name -> SI conversion for a quantity: si = value * *ret_scale + *ret_offset.
  * Returns 0 or -EINVAL (unknown unit, or a unit of another quantity). Names:
@@ -272,9 +272,10 @@ int config_parse_timespan(const char *s, int64_t *ret_us);
 /* The message's section, by DBC name; NULL if the file did not list it. */
 const struct config_message *config_find_message(const struct gripd_config *c, const char *name);
 
-/* Fill *err as "file:line: key 'k' in [s]: <what>" for a setting found bad
- * after loading (service_init uses it). Returns -EINVAL. */
+/* Fill *err with the file, w's line and "key 'k' in [s]: <what>" (formatted:
+ * "file:line: key 'k' in [s]: <what>") for a setting found bad after loading
+ * (service_init uses it). Returns -EINVAL. */
 int config_error_at(const struct gripd_config *c, const struct config_where *w,
-		    struct ini_error *err, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+		    struct diag *err, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 
 #endif

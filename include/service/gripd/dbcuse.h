@@ -24,7 +24,7 @@
  * configuration key.
  */
 int dbcuse_check(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
-		 const struct dbc *out_dbc, struct ini_error *err);
+		 const struct dbc *out_dbc, struct diag *err);
 
 /* The n-th start-up warning of a service that dbcuse_check passed, from 0,
  * formatted into buf ("file:line:column: ..."): 1, or 0 when there are no

@@ -73,7 +73,7 @@ struct inputs_channel {
  * -EINVAL with *err naming the config key (a signal the message does not
  * have, a sign or qualifier signal of the wrong width, a multiplexed signal). */
 int inputs_init(struct inputs_channel *ch, const struct gripd_config *c, enum config_input in,
-		const struct dbc *db, uint32_t msg_index, struct ini_error *err);
+		const struct dbc *db, uint32_t msg_index, struct diag *err);
 
 /* Convert one sample from a frame that passed supervision, at t_us. */
 enum inputs_verdict inputs_sample(struct inputs_channel *ch, const uint8_t *data, size_t len,

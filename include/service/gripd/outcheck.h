@@ -13,6 +13,6 @@
  * and 1 exactly (a 1-bit field with factor 1 and offset 0). Finite scaling
  * is the DBC flaw check's (dbcuse). Returns
  * 0 or -EINVAL with *err at the estimate's configuration key. */
-int outcheck_outputs(const struct service *s, const struct gripd_config *c, struct ini_error *err);
+int outcheck_outputs(const struct service *s, const struct gripd_config *c, struct diag *err);
 
 #endif

@@ -199,7 +199,7 @@ struct service {
  * with a flaw the parser recorded, dbcuse.h); *s is then unusable.
  * in_dbc and out_dbc (and nothing else) must outlive *s: c may go. */
 int service_init(struct service *s, const struct gripd_config *c, const struct dbc *in_dbc,
-		 const struct dbc *out_dbc, struct ini_error *err);
+		 const struct dbc *out_dbc, struct diag *err);
 
 /* A frame received at t_us (f->time_us is not used). Fills *ret (ret->n may
  * be 0) and, unless ret_frame is NULL, *ret_frame with what became of f;

@@ -31,6 +31,6 @@ int units_of_dbc(const char *unit, enum config_quantity *ret_q, double *ret_scal
  * is used as given, else a DBC unit of the right quantity, else SI.
  * Returns 0 or -EINVAL with *err at the configuration key. */
 int units_check_inputs(struct inputs_channel ch[CONFIG_IN_X_MAX], const struct gripd_config *c,
-		       struct ini_error *err);
+		       struct diag *err);
 
 #endif

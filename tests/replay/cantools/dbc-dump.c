@@ -219,11 +219,11 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	static struct dbc db;
-	struct dbc_error err;
+	struct diag err;
 	int r = dbc_parse_file(&db, argv[1], &err);
 	if (r < 0) {
 		char msg[512];
-		dbc_error_format(&err, msg, sizeof(msg));
+		diag_format(&err, msg, sizeof(msg));
 		fprintf(stderr, "dbc-dump: %s\n", msg);
 		return 1;
 	}

@@ -32,8 +32,8 @@ static void start(const char *conf, const char *car_dbc)
 {
 	char conf_path[1024], in_path[1024], out_path[1024];
 	struct config_override ov = { 0 };
-	struct dbc_error derr;
-	struct ini_error err;
+	struct diag derr;
+	struct diag err;
 
 	snprintf(conf_path, sizeof(conf_path), "%s/conf/%s", source_dir, conf);
 	snprintf(in_path, sizeof(in_path), "%s/data/%s", shared_dir, car_dbc);
@@ -43,9 +43,9 @@ static void start(const char *conf, const char *car_dbc)
 	if (config_load(&cfg, conf_path, &ov, &err) < 0)
 		fail_msg("%s", err.msg);
 	if (dbc_parse_file(&db_in, cfg.dbc_input, &derr) < 0)
-		fail_msg("%s: %s", cfg.dbc_input, derr.expected);
+		fail_msg("%s: %s", cfg.dbc_input, derr.msg);
 	if (dbc_parse_file(&db_out, cfg.dbc_output, &derr) < 0)
-		fail_msg("%s: %s", cfg.dbc_output, derr.expected);
+		fail_msg("%s: %s", cfg.dbc_output, derr.msg);
 	if (service_init(&svc, &cfg, &db_in, &db_out, &err) < 0)
 		fail_msg("%s", err.msg);
 }

@@ -95,7 +95,7 @@ static int timers_until(int64_t t_end, int max_calls)
 
 static void fresh_service(struct esp *e)
 {
-	struct ini_error err;
+	struct diag err;
 
 	memset(&err, 0, sizeof(err));
 	if (service_init(&svc, &cfg, &db, &db, &err) < 0)
@@ -108,14 +108,14 @@ static void fresh_service(struct esp *e)
 /* GRIPD_SIM_CONF and GRIPD_DBC: conf/gripd-sim.conf and dbc/gripd.dbc, from CMake. */
 static int group_setup(void **state)
 {
-	struct dbc_error derr;
-	struct ini_error err;
+	struct diag derr;
+	struct diag err;
 
 	(void)state;
 	memset(&derr, 0, sizeof(derr));
 	memset(&err, 0, sizeof(err));
 	if (dbc_parse_file(&db, GRIPD_DBC, &derr) < 0 || config_load(&cfg, GRIPD_SIM_CONF, NULL, &err) < 0) {
-		fprintf(stderr, "%s: %s%s\n", GRIPD_SIM_CONF, derr.expected, err.msg);
+		fprintf(stderr, "%s: %s%s\n", GRIPD_SIM_CONF, derr.msg, err.msg);
 		return -1;
 	}
 	return 0;

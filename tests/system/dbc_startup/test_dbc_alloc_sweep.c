@@ -47,7 +47,7 @@ int main(int argc, char **argv)
 	}
 	unsigned failures = 0;
 	for (fail_at = 1; fail_at < 100; fail_at++) {
-		struct dbc_error err;
+		struct diag err;
 		calls = 0;
 		int r = dbc_parse_file(&db, argv[1], &err);
 		if (r == 0) {
@@ -61,7 +61,7 @@ int main(int argc, char **argv)
 			return failures >= 2 ? 0 : 1; /* the file buffer and the parser state at least */
 		}
 		char msg[512];
-		dbc_error_format(&err, msg, sizeof(msg));
+		diag_format(&err, msg, sizeof(msg));
 		if (r != -ENOMEM || err.code != -ENOMEM || db.n_messages != 0 || db.n_signals != 0 ||
 		    strstr(msg, argv[1]) != msg) {
 			fprintf(stderr, "FAIL: allocation %u failed: got %d \"%s\"\n", fail_at, r, msg);

@@ -33,8 +33,8 @@ static void test_no_heap_in_the_loop(void **state)
 {
 	char dir[512], path[600], text[8192];
 	const char *slash = strrchr(__FILE__, '/');
-	struct dbc_error derr;
-	struct ini_error err;
+	struct diag derr;
+	struct diag err;
 	struct esp e = { .t_us = 1000000 };
 	struct canframe f;
 	struct service_out out;

@@ -46,7 +46,7 @@ const struct dbc *fuzz_dbc(enum fuzz_db which)
 	static struct dbc dbs[FUZZ_DB_X_MAX];
 	static int loaded[FUZZ_DB_X_MAX];
 	char path[1024];
-	struct dbc_error err;
+	struct diag err;
 
 	if ((unsigned)which >= FUZZ_DB_X_MAX)
 		which = FUZZ_DB_GRIPD;
@@ -55,7 +55,7 @@ const struct dbc *fuzz_dbc(enum fuzz_db which)
 		if (dbc_parse_file(&dbs[which], path, &err) < 0) {
 			char msg[512];
 
-			dbc_error_format(&err, msg, sizeof(msg));
+			diag_format(&err, msg, sizeof(msg));
 			fuzz_fail(__FILE__, __LINE__, "cannot load %s: %s", path, msg);
 		}
 		loaded[which] = 1;
@@ -80,7 +80,7 @@ void fuzz_start_service(struct service *s, struct gripd_config *c, enum fuzz_con
 {
 	static const char *const names[FUZZ_CONF_X_MAX] = { "gripd-sim.conf", "toyota-rav4.conf", "vw-mqb.conf" };
 	char path[1024];
-	struct ini_error err;
+	struct diag err;
 
 	if ((unsigned)which >= FUZZ_CONF_X_MAX)
 		which = FUZZ_CONF_SIM;

@@ -28,7 +28,7 @@ static enum fuzz_db input_dbc(const char *path)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
 	char dir[1024];
-	struct ini_error err;
+	struct diag err;
 	int r;
 
 	snprintf(dir, sizeof(dir), "%s/conf", fuzz_source_dir());
@@ -44,7 +44,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		FUZZ_CHECK(r == -EINVAL || r == -ENOSPC || r == -ERANGE || r == -ENAMETOOLONG || r == -ENOMEM,
 			   "config_load_buffer returned %d: %s", r, err.msg);
 		FUZZ_CHECK(err.msg[0] != '\0', "error %d without a message", r);
-		FUZZ_CHECK(strstr(err.msg, "fuzz.conf") != NULL, "error %d does not name the file: %s", r, err.msg);
+		FUZZ_CHECK(strcmp(err.file, "fuzz.conf") == 0, "error %d does not name the file: %s", r, err.msg);
+		FUZZ_CHECK(err.code == r, "error code %d but returned %d: %s", err.code, r, err.msg);
 		FUZZ_CHECK(memcmp(&cfg, &canary, sizeof(cfg)) == 0, "a failed load (%d) changed the configuration", r);
 		return 0;
 	}

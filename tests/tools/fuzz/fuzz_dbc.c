@@ -124,7 +124,7 @@ static void check_same(const struct dbc *a, const struct dbc *b)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-	struct dbc_error err, err2;
+	struct diag err, err2;
 	const char *text = (const char *)data;
 	int r, r2;
 
@@ -134,11 +134,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		char msg[512];
 
 		FUZZ_CHECK(err.code == r, "error code %d but returned %d", err.code, r);
-		FUZZ_CHECK(err.expected[0] != '\0', "error %d without a message", r);
-		FUZZ_CHECK(r == -ENOMEM || err.line >= 1, "error %d without a line: %s", r, err.expected);
+		FUZZ_CHECK(err.msg[0] != '\0', "error %d without a message", r);
+		FUZZ_CHECK(r == -ENOMEM || err.line >= 1, "error %d without a line: %s", r, err.msg);
 		FUZZ_CHECK(fresh.n_messages == 0 && fresh.n_signals == 0 && fresh.n_nodes == 0,
 			   "a failed parse left tables filled");
-		FUZZ_CHECK(dbc_error_format(&err, msg, sizeof(msg)) > 0, "empty error text");
+		FUZZ_CHECK(diag_format(&err, msg, sizeof(msg)) > 0, "empty error text");
 	} else {
 		FUZZ_CHECK(r == 0, "dbc_parse_buffer returned %d", r);
 		check_tables(&fresh);
@@ -155,8 +155,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	if (r == 0)
 		check_same(&fresh, &reused);
 	else
-		FUZZ_CHECK(err.line == err2.line && err.column == err2.column && strcmp(err.expected, err2.expected) == 0,
-			   "another error into a reused database: %u:%u %s / %u:%u %s", err.line, err.column,
-			   err.expected, err2.line, err2.column, err2.expected);
+		FUZZ_CHECK(err.line == err2.line && err.column == err2.column && strcmp(err.msg, err2.msg) == 0,
+			   "another error into a reused database: %u:%u %s / %u:%u %s", (unsigned)err.line, err.column,
+			   err.msg, (unsigned)err2.line, err2.column, err2.msg);
 	return 0;
 }
