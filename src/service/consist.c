@@ -29,7 +29,7 @@ void consist_config_defaults(struct consist_config *ret)
 	ret->clear_us = 500000;
 }
 
-int consist_config_validate(const struct consist_config *c, const char **ret_field)
+int consist_config_validate(const struct consist_config *c, struct diag *err)
 {
 	const char *bad = NULL;
 
@@ -43,9 +43,10 @@ int consist_config_validate(const struct consist_config *c, const char **ret_fie
 		bad = "TripTime";
 	else if (c->clear_us < 0)
 		bad = "ClearTime";
-	if (bad && ret_field)
-		*ret_field = bad;
-	return bad ? -EINVAL : 0;
+	if (!bad)
+		return 0;
+	diag_set(err, NULL, 0, 0, -EINVAL, "bad value of %s", bad);
+	return -EINVAL;
 }
 
 /* The standard normal quantile of p in (0, 1), by bisection on erfc (start-up only). */

@@ -105,7 +105,7 @@ void plaus_config_defaults(struct plaus_config *ret)
 	ret->clear_us = 1000000;
 }
 
-int plaus_config_validate(const struct plaus_config *c, const char **ret_field)
+int plaus_config_validate(const struct plaus_config *c, struct diag *err)
 {
 	const struct {
 		const char *key;
@@ -131,13 +131,12 @@ int plaus_config_validate(const struct plaus_config *c, const char **ret_field)
 
 	for (i = 0; i < sizeof(f) / sizeof(f[0]); i++)
 		if (!(f[i].v >= f[i].lo && f[i].v <= f[i].hi)) {
-			if (ret_field)
-				*ret_field = f[i].key;
+			diag_set(err, NULL, 0, 0, -EINVAL, "bad value of %s", f[i].key);
 			return -EINVAL;
 		}
 	if (c->trip_us < 0 || c->clear_us < 0 || c->stuck_us < 0) {
-		if (ret_field)
-			*ret_field = c->trip_us < 0 ? "TripTime" : c->clear_us < 0 ? "ClearTime" : "StuckTime";
+		diag_set(err, NULL, 0, 0, -EINVAL, "bad value of %s",
+			 c->trip_us < 0 ? "TripTime" : c->clear_us < 0 ? "ClearTime" : "StuckTime");
 		return -EINVAL;
 	}
 	return 0;

@@ -304,7 +304,7 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
  * was range-checked key by key; what is left is the combination. */
 static int monitors_init(struct service *s, const struct gripd_config *c, struct diag *err)
 {
-	const char *field = NULL;
+	struct diag bad = { .msg = "bad value of Track" }; /* plaus_init's refusal: the vehicle */
 	struct config_where w = { 0 };
 	const struct vehicle_params *v = &c->vehicle;
 	struct plaus_vehicle pv = {
@@ -313,14 +313,15 @@ static int monitors_init(struct service *s, const struct gripd_config *c, struct
 		.c_front_npr = (double)v->c_front_npr, .c_rear_npr = (double)v->c_rear_npr,
 	};
 
-	if (plaus_config_validate(&c->plaus, &field) < 0 || plaus_init(&s->plaus, &c->plaus, &pv) < 0) {
+	if (plaus_config_validate(&c->plaus, &bad) < 0 || plaus_init(&s->plaus, &c->plaus, &pv) < 0) {
 		snprintf(w.section, sizeof(w.section), "Plausibility");
-		return config_error_at(c, &w, err, "bad value of %s", field ? field : "Track");
+		return config_error_at(c, &w, err, "%s", bad.msg);
 	}
 	if (consist_init(&s->consist, &c->consist) < 0) {
-		consist_config_validate(&c->consist, &field);
+		snprintf(bad.msg, sizeof(bad.msg), "bad value of ?");
+		consist_config_validate(&c->consist, &bad);
 		snprintf(w.section, sizeof(w.section), "Consistency");
-		return config_error_at(c, &w, err, "bad value of %s", field ? field : "?");
+		return config_error_at(c, &w, err, "%s", bad.msg);
 	}
 	return 0;
 }

@@ -126,7 +126,7 @@ static void test_config(void **state)
 {
 	struct consist_config c;
 	struct consist m;
-	const char *f = NULL;
+	struct diag f;
 	int64_t t = 0;
 	int i;
 
@@ -134,7 +134,7 @@ static void test_config(void **state)
 	consist_config_defaults(&c);
 	c.window = 0;
 	assert_int_equal(consist_config_validate(&c, &f), -EINVAL);
-	assert_string_equal(f, "Window");
+	assert_string_equal(f.msg, "bad value of Window");
 	consist_config_defaults(&c);
 	c.probability = 1.0;
 	assert_int_equal(consist_init(&m, &c), -EINVAL);

@@ -360,18 +360,19 @@ static void test_config(void **state)
 {
 	struct plaus_config c;
 	struct plaus p;
-	const char *f = NULL;
+	struct diag f;
 
 	(void)state;
 	plaus_config_defaults(&c);
 	assert_int_equal(plaus_config_validate(&c, &f), 0);
 	c.beta_max_rad = NAN;
 	assert_int_equal(plaus_config_validate(&c, &f), -EINVAL);
-	assert_string_equal(f, "BetaMax");
+	assert_string_equal(f.msg, "bad value of BetaMax");
+	assert_int_equal(f.code, -EINVAL);
 	plaus_config_defaults(&c);
 	c.trip_us = -1;
 	assert_int_equal(plaus_config_validate(&c, &f), -EINVAL);
-	assert_string_equal(f, "TripTime");
+	assert_string_equal(f.msg, "bad value of TripTime");
 	plaus_config_defaults(&c);
 	{
 		struct plaus_vehicle bad = car;

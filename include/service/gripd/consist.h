@@ -7,6 +7,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gripd/diag.h"
+
 #define CONSIST_WINDOW_MAX 1000 /* updates a window can hold */
 
 /* [Consistency] in gripd.conf(5). */
@@ -46,8 +48,9 @@ struct consist {
 
 void consist_config_defaults(struct consist_config *ret);
 
-/* 0, or -EINVAL with *ret_field naming the first bad field's key. */
-int consist_config_validate(const struct consist_config *c, const char **ret_field);
+/* 0, or -EINVAL with *err (may be NULL) saying "bad value of <key>" for the
+ * first bad field's [Consistency] key (no file or position). */
+int consist_config_validate(const struct consist_config *c, struct diag *err);
 
 /* 0, or -EINVAL (bad config; *m untouched). */
 int consist_init(struct consist *m, const struct consist_config *c);

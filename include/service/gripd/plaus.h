@@ -8,6 +8,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gripd/diag.h"
+
 /* The checks; each has a status bit in the estimate frames (service.h). */
 enum plaus_check {
 	PLAUS_YAW_WHEELS = 0, /* yaw rate against (rear right - rear left) / track */
@@ -123,8 +125,10 @@ struct plaus {
 
 void plaus_config_defaults(struct plaus_config *ret);
 
-/* 0, or -EINVAL with *ret_field naming the first bad field's key. */
-int plaus_config_validate(const struct plaus_config *c, const char **ret_field);
+/* 0, or -EINVAL with *err (may be NULL) saying "bad value of <key>" for the
+ * first bad field's [Plausibility] key (no file or position: the caller
+ * knows where the configuration came from). */
+int plaus_config_validate(const struct plaus_config *c, struct diag *err);
 
 /* 0, or -EINVAL (bad config or vehicle; *p untouched). */
 int plaus_init(struct plaus *p, const struct plaus_config *c, const struct plaus_vehicle *veh);
