@@ -76,7 +76,7 @@ void daemon_state_load(struct daemon *d)
 	struct service *s = &daemon_current(d)->service;
 	struct observer_learned l;
 	uint32_t line[OBS_LEARN_N];
-	struct persist_error err;
+	struct diag err;
 	char text[512];
 	gd_real evidence_s = GD_R(0.0);
 	int r, p = -1;
@@ -97,7 +97,7 @@ void daemon_state_load(struct daemon *d)
 	if (r < 0) {
 		if (err.line > 0)
 			log_msg(LOG_WARNING, "state file %s:%u: %s; refused, starting from the configured "
-				"values (the file is replaced at the next save)", st->path, err.line,
+				"values (the file is replaced at the next save)", st->path, (unsigned)err.line,
 				err.msg);
 		else
 			log_msg(LOG_WARNING, "state file %s: %s; refused, starting from the configured "
@@ -132,7 +132,7 @@ int daemon_state_save(struct daemon *d, const char *why)
 {
 	struct daemon_state *st = &d->state;
 	struct observer_learned l;
-	struct persist_error err;
+	struct diag err;
 	bool announce;
 	int r;
 

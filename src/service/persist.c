@@ -53,7 +53,7 @@ _Static_assert(HEADER_MAX + OBS_LEARN_N * PARAM_LINE_MAX + sizeof(CRC_KEY) + 9 <
 
 const char *persist_param_name(enum observer_learned_param p)
 {
-	return p >= 0 && p < OBS_LEARN_N ? param_names[p] : NULL;
+	return p >= 0 && p < OBS_LEARN_N ? param_names[p] : "(invalid)";
 }
 
 uint32_t persist_crc32(uint32_t crc, const void *p, size_t n)
@@ -71,16 +71,18 @@ uint32_t persist_crc32(uint32_t crc, const void *p, size_t n)
 }
 
 static int __attribute__((format(printf, 4, 5)))
-fail(struct persist_error *err, int r, uint32_t line, const char *fmt, ...)
+fail(struct diag *err, int r, uint32_t line, const char *fmt, ...)
 {
 	va_list ap;
 
+	char what[DIAG_MSG_MAX];
+
 	if (err == NULL)
 		return r;
-	err->line = line;
 	va_start(ap, fmt);
-	vsnprintf(err->msg, sizeof(err->msg), fmt, ap);
+	vsnprintf(what, sizeof(what), fmt, ap);
 	va_end(ap);
+	diag_set(err, NULL, line, 0, r, "%s", what);
 	return r;
 }
 
@@ -192,7 +194,7 @@ static int parse_number(const char **pp, const char *end, gd_real *ret)
 
 /* "key = value sd evidence_s" of parameter pi. */
 static int parse_param(const struct line *ln, size_t key_len, int pi, struct observer_learned *l,
-		       struct persist_error *err)
+		       struct diag *err)
 {
 	const char *p = ln->p + key_len + 3, *end = ln->p + ln->n;
 	const char *name = param_names[pi];
@@ -227,7 +229,7 @@ static int parse_param(const struct line *ln, size_t key_len, int pi, struct obs
 }
 
 /* Line 1: "gripd-learned <version>". */
-static int parse_magic(const struct line *ln, struct persist_error *err)
+static int parse_magic(const struct line *ln, struct diag *err)
 {
 	size_t k = strlen(PERSIST_MAGIC), i;
 	unsigned long v = 0;
@@ -248,7 +250,7 @@ static int parse_magic(const struct line *ln, struct persist_error *err)
 }
 
 /* The last line: "crc32 = xxxxxxxx", over everything before it. */
-static int check_crc(const char *buf, const struct line *ln, struct persist_error *err)
+static int check_crc(const char *buf, const struct line *ln, struct diag *err)
 {
 	uint32_t want = 0, got;
 	size_t k = strlen(CRC_KEY), i;
@@ -295,7 +297,7 @@ static bool next_line(const char *buf, size_t len, size_t *pos, uint32_t *no, st
 
 int persist_parse(const char *buf, size_t len, const char *fingerprint,
 		  struct observer_learned *ret_l, uint32_t ret_line[OBS_LEARN_N],
-		  struct persist_error *err)
+		  struct diag *err)
 {
 	struct observer_learned l;
 	uint32_t seen[OBS_LEARN_N] = { 0 }, fp_line = 0, no = 0, n_lines = 0;
@@ -391,7 +393,7 @@ int persist_parse(const char *buf, size_t len, const char *fingerprint,
 }
 
 int persist_load(const char *path, const char *fingerprint, struct observer_learned *ret_l,
-		 uint32_t ret_line[OBS_LEARN_N], struct persist_error *err)
+		 uint32_t ret_line[OBS_LEARN_N], struct diag *err)
 {
 	char buf[PERSIST_FILE_MAX + 1];
 	size_t len = 0;
@@ -469,7 +471,7 @@ static int sync_folder(const char *path)
 }
 
 int persist_save(const char *path, const char *fingerprint, const struct observer_learned *l,
-		 struct persist_error *err)
+		 struct diag *err)
 {
 	char buf[PERSIST_FILE_MAX];
 	char tmp[PATH_MAX];

@@ -152,7 +152,7 @@ static void test_names(void **state)
 	(void)state;
 	assert_string_equal(persist_param_name(OBS_LEARN_C_FRONT), "c_front");
 	assert_string_equal(persist_param_name(OBS_LEARN_YAW_ZERO), "yaw_zero_rps");
-	assert_null(persist_param_name(OBS_LEARN_N));
+	assert_string_equal(persist_param_name(OBS_LEARN_N), "(invalid)");
 	for (p = 0; p < OBS_LEARN_N; p++)
 		for (q = 0; q < p; q++)
 			assert_string_not_equal(persist_param_name((enum observer_learned_param)p),
@@ -164,7 +164,7 @@ static void test_round_trip(void **state)
 	char buf[PERSIST_FILE_MAX], dir[64], path[128];
 	struct observer_learned a, b;
 	uint32_t line[OBS_LEARN_N];
-	struct persist_error err;
+	struct diag err;
 	int i, n, p;
 
 	(void)state;
@@ -215,7 +215,7 @@ static void test_corrupt_byte(void **state)
 	static const unsigned char flips[] = { 0x01, 0x02, 0x10, 0x20, 0x80, 0xff };
 	char good[PERSIST_FILE_MAX], bad[PERSIST_FILE_MAX];
 	struct observer_learned a, b;
-	struct persist_error err;
+	struct diag err;
 	size_t i, k;
 	int n, r, refused = 0;
 
@@ -257,7 +257,7 @@ static void test_truncated(void **state)
 {
 	char good[PERSIST_FILE_MAX], dir[64], path[128];
 	struct observer_learned a, b;
-	struct persist_error err;
+	struct diag err;
 	int n, len;
 
 	(void)state;
@@ -300,7 +300,7 @@ static void test_foreign(void **state)
 {
 	char buf[PERSIST_FILE_MAX], dir[64], path[128];
 	struct observer_learned a, b;
-	struct persist_error err;
+	struct diag err;
 	int n;
 
 	(void)state;
@@ -327,7 +327,7 @@ static void test_version_and_magic(void **state)
 {
 	char buf[PERSIST_FILE_MAX];
 	struct observer_learned b;
-	struct persist_error err;
+	struct diag err;
 	size_t n;
 
 	(void)state;
@@ -394,7 +394,7 @@ static void test_bad_content(void **state)
 	};
 	char buf[PERSIST_FILE_MAX];
 	struct observer_learned b;
-	struct persist_error err;
+	struct diag err;
 	size_t i, n;
 
 	(void)state;
@@ -418,7 +418,7 @@ static void test_missing_file(void **state)
 {
 	char dir[64], path[128];
 	struct observer_learned b;
-	struct persist_error err;
+	struct diag err;
 
 	(void)state;
 	make_dir(dir, sizeof(dir));
@@ -457,7 +457,7 @@ static void test_unwritable(void **state)
 {
 	char dir[64], path[128], tmp[256];
 	struct observer_learned a, b, c;
-	struct persist_error err;
+	struct diag err;
 
 	(void)state;
 	make_dir(dir, sizeof(dir));
@@ -577,7 +577,7 @@ static struct kill_result kill_during_writes(int n_kills, int atomic)
 {
 	char dir[64], path[128], text[2][PERSIST_FILE_MAX];
 	struct observer_learned ab[2], b;
-	struct persist_error err;
+	struct diag err;
 	struct kill_result res = { 0, { 0, 0 }, 0 };
 	int len[2], i, k, existed = 0;
 	uint64_t window_ns;
@@ -624,7 +624,7 @@ static struct kill_result kill_during_writes(int n_kills, int atomic)
 			res.torn++;
 			if (atomic)
 				fail_msg("kill %d: the file is neither absent, A nor B: %d (line %u: %s)", i,
-					 r, err.line, err.msg);
+					 r, (unsigned)err.line, err.msg);
 		}
 		existed = existed || r != -ENOENT;
 	}
@@ -670,7 +670,7 @@ static void test_observer_round_trip(void **state)
 	struct observer_tuning tun;
 	struct observer_learned a, b, c;
 	char buf[PERSIST_FILE_MAX];
-	struct persist_error err;
+	struct diag err;
 	int n;
 
 	(void)state;
@@ -681,7 +681,7 @@ static void test_observer_round_trip(void **state)
 	n = persist_format(buf, sizeof(buf), FP, &a);
 	assert_true(n > 0);
 	if (persist_parse(buf, (size_t)n, FP, &b, NULL, &err) != 0)
-		fail_msg("a fresh observer's state does not read back: line %u: %s\n%.*s", err.line,
+		fail_msg("a fresh observer's state does not read back: line %u: %s\n%.*s", (unsigned)err.line,
 			 err.msg, n, buf);
 	assert_learned_equal(&a, &b);
 	assert_int_equal(observer_learned_set(&o, &b), 0);

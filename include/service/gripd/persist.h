@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gripd/diag.h"
 #include "gripd/observer.h"
 
 /*
@@ -26,23 +27,16 @@
  * exactly (17 significant digits, 9 in the float build).
  *
  * Library code: nothing is logged; errors are a negative errno with the line
- * and what was wrong in struct persist_error. Neither call allocates.
+ * and what was wrong in struct diag. Neither call allocates.
  */
 
 #define PERSIST_MAGIC "gripd-learned"
 #define PERSIST_VERSION 1
 #define PERSIST_FILE_MAX 4096       /* longest state file read or written */
 #define PERSIST_FINGERPRINT_MAX 64  /* longest fingerprint, without the NUL */
-#define PERSIST_MSG_MAX 256
-
-/* Where a state file was refused. */
-struct persist_error {
-	uint32_t line;                  /* 1-based; 0: the file as a whole */
-	char msg[PERSIST_MSG_MAX];      /* what was wrong, without file and line */
-};
 
 /* The key of a learned parameter in a state file ("c_front",
- * "yaw_zero_rps", ...); stable across versions. NULL for an invalid p. */
+ * "yaw_zero_rps", ...); stable across versions. "(invalid)" for an invalid p. */
 const char *persist_param_name(enum observer_learned_param p);
 
 /* CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of p[0..n), continuing
@@ -66,13 +60,13 @@ int persist_format(char *buf, size_t size, const char *fingerprint,
  * (observer_learned_set). */
 int persist_parse(const char *buf, size_t len, const char *fingerprint,
 		  struct observer_learned *ret_l, uint32_t ret_line[OBS_LEARN_N],
-		  struct persist_error *err);
+		  struct diag *err);
 
 /* Reads path as persist_parse; also -ENOENT (no file yet: not an error for
  * the caller, a first start), -EFBIG (longer than PERSIST_FILE_MAX) or the
  * errno of open/read. */
 int persist_load(const char *path, const char *fingerprint, struct observer_learned *ret_l,
-		 uint32_t ret_line[OBS_LEARN_N], struct persist_error *err);
+		 uint32_t ret_line[OBS_LEARN_N], struct diag *err);
 
 /* Writes l to path atomically: the text to "<path>.tmp" in the same folder,
  * fsync, rename over path, fsync of the folder. A crash or a kill at any
@@ -80,6 +74,6 @@ int persist_load(const char *path, const char *fingerprint, struct observer_lear
  * Returns 0 or a negative errno with *err saying which step failed (path is
  * then as it was). */
 int persist_save(const char *path, const char *fingerprint, const struct observer_learned *l,
-		 struct persist_error *err);
+		 struct diag *err);
 
 #endif

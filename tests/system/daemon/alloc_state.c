@@ -86,7 +86,7 @@ int main(int argc, char **argv)
 {
 	static char path[CONFIG_PATH_MAX];
 	struct observer_learned l;
-	struct persist_error err;
+	struct diag err;
 	struct options opt;
 	unsigned long n_calls;
 	uint64_t saves;
