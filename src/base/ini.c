@@ -322,7 +322,7 @@ out:
 	return r < 0 ? coded(err, r) : 0;
 }
 
-const char *ini_entry_file(const struct ini *ini, const struct ini_entry *e)
+static const char *ini_entry_file(const struct ini *ini, const struct ini_entry *e)
 {
 	return e->file < ini->n_files ? ini->files[e->file] : "(unknown)";
 }
@@ -346,44 +346,11 @@ const struct ini_entry *ini_get(struct ini *ini, const char *section, const char
 	return found;
 }
 
-const struct ini_entry *ini_next(struct ini *ini, const char *section, const char *key,
-				 const struct ini_entry *prev)
-{
-	size_t i = prev ? (size_t)(prev - ini->entries) + 1u : 0u;
-
-	for (; i < ini->n_entries; i++) {
-		if (entry_is(&ini->entries[i], section, key)) {
-			ini->entries[i].used = true;
-			return &ini->entries[i];
-		}
-	}
-	return NULL;
-}
-
-void ini_mark_section_used(struct ini *ini, const char *section)
-{
-	size_t i;
-
-	for (i = 0; i < ini->n_entries; i++)
-		if (strcmp(ini->entries[i].section, section) == 0)
-			ini->entries[i].used = true;
-}
-
 const struct ini_section *ini_section_next(const struct ini *ini, const struct ini_section *prev)
 {
 	size_t i = prev ? (size_t)(prev - ini->sections) + 1u : 0u;
 
 	return i < ini->n_sections ? &ini->sections[i] : NULL;
-}
-
-bool ini_has_section(const struct ini *ini, const char *section)
-{
-	size_t i;
-
-	for (i = 0; i < ini->n_sections; i++)
-		if (strcmp(ini->sections[i].name, section) == 0)
-			return true;
-	return false;
 }
 
 static int entry_verror(const struct ini *ini, const struct ini_entry *e, struct diag *err,
@@ -462,28 +429,6 @@ int ini_get_double(struct ini *ini, const char *section, const char *key, double
 	return 0;
 }
 
-int ini_get_long(struct ini *ini, const char *section, const char *key, long min, long max,
-		 long *ret, struct diag *err)
-{
-	const struct ini_entry *e = ini_get(ini, section, key);
-	char *endp;
-	long v;
-
-	if (!e)
-		return missing(ini, section, key, err);
-	errno = 0;
-	v = strtol(e->value, &endp, 10);
-	if (e->value[0] == '\0' || *endp != '\0' || is_blank(e->value[0]))
-		return ini_entry_error(ini, e, err, "expected a decimal integer, got '%s'",
-				       e->value);
-	if (errno == ERANGE || v < min || v > max) {
-		ini_entry_error(ini, e, err, "%s is outside the range %ld..%ld", e->value, min, max);
-		return coded(err, -ERANGE);
-	}
-	*ret = v;
-	return 0;
-}
-
 /* Decimal or 0x hex digits only (strtoul would take blanks and a sign):
  * 0, -EINVAL (not a number) or -ERANGE (over ULONG_MAX). */
 static int parse_uint(const char *s, size_t n, unsigned long *ret)
@@ -539,55 +484,6 @@ int ini_get_uint(struct ini *ini, const char *section, const char *key, unsigned
 	return 0;
 }
 
-int ini_get_uint_list(struct ini *ini, const char *section, const char *key, unsigned long min,
-		      unsigned long max, unsigned long *ret, size_t ret_max, size_t *ret_n,
-		      struct diag *err)
-{
-	const struct ini_entry *e = ini_get(ini, section, key);
-	const char *p;
-	size_t n = 0;
-
-	if (!e)
-		return missing(ini, section, key, err);
-	/* First pass checks, second pass stores: *ret untouched on failure. */
-	for (int pass = 0; pass < 2; pass++) {
-		p = e->value;
-		n = 0;
-		for (;;) {
-			const char *t;
-			unsigned long v = 0;
-			int r;
-
-			while (is_blank(*p) || *p == ',')
-				p++;
-			if (!*p)
-				break;
-			for (t = p; *t && !is_blank(*t) && *t != ','; t++)
-				;
-			r = parse_uint(p, (size_t)(t - p), &v);
-			if (r == -EINVAL)
-				return ini_entry_error(ini, e, err,
-						       "value %zu: expected an unsigned integer (decimal or 0x hex), got '%.*s'",
-						       n + 1, (int)(t - p), p);
-			if (r < 0 || v < min || v > max) {
-				ini_entry_error(ini, e, err, "value %zu: %.*s is outside the range %lu..%lu (0x%lX..0x%lX)",
-						n + 1, (int)(t - p), p, min, max, min, max);
-				return coded(err, -ERANGE);
-			}
-			if (n >= ret_max) {
-				ini_entry_error(ini, e, err, "more than %zu values", ret_max);
-				return coded(err, -E2BIG);
-			}
-			if (pass)
-				ret[n] = v;
-			n++;
-			p = t;
-		}
-	}
-	*ret_n = n;
-	return 0;
-}
-
 int ini_get_bool(struct ini *ini, const char *section, const char *key, bool *ret,
 		 struct diag *err)
 {
@@ -612,7 +508,7 @@ int ini_get_bool(struct ini *ini, const char *section, const char *key, bool *re
 			       e->value);
 }
 
-const struct ini_entry *ini_first_unused(const struct ini *ini)
+static const struct ini_entry *ini_first_unused(const struct ini *ini)
 {
 	size_t i;
 

@@ -49,11 +49,6 @@ static const char *const check_names[PLAUS_X_MAX] = {
 	[PLAUS_STEER_YAW] = "steer_yaw", [PLAUS_STUCK] = "stuck", [PLAUS_YAW_JOINT] = "yaw_joint",
 };
 
-const char *plaus_check_name(enum plaus_check c)
-{
-	return c >= 0 && c < PLAUS_X_MAX ? check_names[c] : "(invalid)";
-}
-
 void plaus_config_defaults(struct plaus_config *ret)
 {
 	memset(ret, 0, sizeof(*ret));

@@ -34,6 +34,15 @@ struct fixture {
 	struct diag err;
 };
 
+/* The entry of that key, found without a lookup (which would mark it used). */
+static const struct ini_entry *entry_of(const struct fixture *f, const char *key)
+{
+	for (size_t i = 0; i < f->ini.n_entries; i++)
+		if (strcmp(f->entries[i].key, key) == 0)
+			return &f->entries[i];
+	return NULL;
+}
+
 static struct fixture *fx_new(void)
 {
 	struct fixture *f = calloc(1, sizeof(*f));
@@ -80,7 +89,7 @@ static void test_syntax(void **state)
 	assert_string_equal(e->value, "vcan0");
 	assert_int_equal(e->line, 5);
 	assert_int_equal(e->column, 13);
-	assert_string_equal(ini_entry_file(&f->ini, e), "t.ini");
+	assert_string_equal(f->ini.files[e->file], "t.ini");
 
 	assert_string_equal(f->entries[1].key, "dbc");
 	assert_string_equal(f->entries[1].value, "a.dbc");
@@ -92,8 +101,6 @@ static void test_syntax(void **state)
 	assert_string_equal(f->entries[6].section, "vehicle.golf7");
 	assert_string_equal(f->entries[6].value, "1500");
 	assert_int_equal(f->entries[6].line, 12);
-	assert_true(ini_has_section(&f->ini, "Can"));
-	assert_false(ini_has_section(&f->ini, "can"));
 	free(f);
 }
 
@@ -238,7 +245,7 @@ static void test_file(void **state)
 	assert_string_equal(f->entries[0].value, "can0");
 	assert_string_equal(f->entries[1].value, "v");
 	assert_int_equal(f->entries[1].line, 5);
-	assert_string_equal(ini_entry_file(&f->ini, &f->entries[1]), path);
+	assert_string_equal(f->ini.files[f->entries[1].file], path);
 
 	/* A line far longer than the reader's buffer: an error, no overflow. */
 	fp = fopen(path, "w");
@@ -276,7 +283,6 @@ static void test_getters(void **state)
 				   "maybe = perhaps\n";
 	struct fixture *f = fx_new();
 	double d = 7.0;
-	long l = 7;
 	unsigned long u = 7;
 	bool b = false;
 	const char *s = NULL;
@@ -299,13 +305,6 @@ static void test_getters(void **state)
 	assert_int_equal(ini_get_double(&f->ini, "v", "inf", -1e300, 1e300, &d, &f->err), -EINVAL);
 	assert_int_equal(f->err.line, 5);
 	assert_true(d == 7.0);
-
-	assert_int_equal(ini_get_long(&f->ini, "v", "count", -100, 100, &l, &f->err), 0);
-	assert_int_equal(l, -42);
-	assert_int_equal(ini_get_long(&f->ini, "v", "count", 0, 100, &l, &f->err), -ERANGE);
-	assert_int_equal(ini_get_long(&f->ini, "v", "countbad", 0, 100, &l, &f->err), -EINVAL);
-	assert_int_equal(f->err.line, 7);
-	assert_int_equal(l, -42);
 
 	assert_int_equal(ini_get_uint(&f->ini, "v", "id", 0, 0x7FF, &u, &f->err), 0);
 	assert_int_equal(u, 0x1FF);
@@ -340,7 +339,6 @@ static void test_getters(void **state)
 	assert_string_equal(text_of(&f->err), "t.ini:1: [v]: missing key 'nope'");
 	assert_int_equal(ini_get_str(&f->ini, "w", "k", &s, &f->err), -ENOENT);
 	assert_string_equal(text_of(&f->err), "t.ini: missing section [w] (looking for key 'k')");
-	assert_null(ini_first_unused(&f->ini));
 	free(f);
 }
 
@@ -363,19 +361,17 @@ static void test_unused_and_repeats(void **state)
 	assert_int_equal(ini_get_double(&f->ini, "vehicle", "mass", 0.0, 5000.0, &d, &f->err), 0);
 	assert_true(d == 1600.0);
 	e = ini_get(&f->ini, "vehicle", "mass");
-	assert_string_equal(ini_entry_file(&f->ini, e), "dropin.ini");
+	assert_string_equal(f->ini.files[e->file], "dropin.ini");
 	assert_int_equal(e->line, 2);
 
-	for (e = ini_next(&f->ini, "can", "dbc", NULL); e; e = ini_next(&f->ini, "can", "dbc", e))
-		n++;
-	assert_int_equal(n, 2);
+	e = ini_get(&f->ini, "can", "dbc");
+	assert_string_equal(e->value, "b.dbc");
 	assert_non_null(ini_get(&f->ini, "can", "interface"));
 	assert_non_null(ini_get(&f->ini, "vehicle", "wheelbase"));
 
 	/* The typo in the drop-in is the first unused entry. */
-	e = ini_first_unused(&f->ini);
+	e = entry_of(f, "wheelbsae");
 	assert_non_null(e);
-	assert_string_equal(e->key, "wheelbsae");
 	assert_int_equal(ini_check_unused(&f->ini, &f->err), -EINVAL);
 	assert_string_equal(text_of(&f->err), "dropin.ini:3: unknown key 'wheelbsae' in [vehicle]");
 	assert_int_equal(f->err.line, 3);
@@ -385,58 +381,13 @@ static void test_unused_and_repeats(void **state)
 	ini_get(&f->ini, "vehicle", "wheelbsae");
 	assert_int_equal(ini_check_unused(&f->ini, &f->err), -EINVAL);
 	assert_string_equal(text_of(&f->err), "dropin.ini:5: unknown key 'k' in [extra]");
-	ini_mark_section_used(&f->ini, "extra");
-	assert_null(ini_first_unused(&f->ini));
+	ini_get(&f->ini, "extra", "k");
 	assert_int_equal(ini_check_unused(&f->ini, &f->err), 0);
 
 	n = 0;
 	for (s = ini_section_next(&f->ini, NULL); s; s = ini_section_next(&f->ini, s))
 		n++;
 	assert_int_equal(n, 4);
-	free(f);
-}
-
-static void test_uint_list(void **state)
-{
-	static const char text[] = "[e2e]\n"
-				   "ids = 0xB4, 0xEF 0xF8,0x49\t30\n"
-				   "one = 0x86\n"
-				   "none =\n"
-				   "bad = 0x10, 0xZZ\n"
-				   "big = 1 2 256\n"
-				   "huge = 99999999999999999999999\n";
-	struct fixture *f = fx_new();
-	unsigned long v[4] = { 7, 7, 7, 7 };
-	size_t n = 99;
-
-	(void)state;
-	assert_int_equal(parse(f, text), 0);
-	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "ids", 0, 255, v, 4, &n, &f->err), -E2BIG);
-	assert_int_equal(v[0], 7); /* untouched on failure */
-	assert_int_equal(n, 99);
-	{
-		unsigned long w[16];
-
-		assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "ids", 0, 255, w, 16, &n, &f->err), 0);
-		assert_int_equal(n, 5);
-		assert_int_equal(w[0], 0xB4);
-		assert_int_equal(w[3], 0x49);
-		assert_int_equal(w[4], 30);
-	}
-	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "ids", 0, 255, v, 4, &n, &f->err), -E2BIG);
-	assert_string_equal(text_of(&f->err), "t.ini:2: key 'ids' in [e2e]: more than 4 values");
-	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "one", 0, 255, v, 4, &n, &f->err), 0);
-	assert_int_equal(n, 1);
-	assert_int_equal(v[0], 0x86);
-	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "none", 0, 255, v, 4, &n, &f->err), 0);
-	assert_int_equal(n, 0);
-	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "bad", 0, 255, v, 4, &n, &f->err), -EINVAL);
-	assert_string_equal(text_of(&f->err), "t.ini:5: key 'bad' in [e2e]: value 2: expected an unsigned integer (decimal or 0x hex), got '0xZZ'");
-	assert_int_equal(ini_get_uint_list(&f->ini, "e2e", "big", 0, 255, v, 4, &n, &f->err), -ERANGE);
-	assert_non_null(strstr(text_of(&f->err), "value 3: 256 is outside the range 0..255"));
-	assert_int_equal(ini_get_uint(&f->ini, "e2e", "huge", 0, ULONG_MAX, v, &f->err), -ERANGE);
-	assert_int_equal(f->err.line, 7);
-	assert_int_equal(v[0], 0x86);
 	free(f);
 }
 
@@ -508,7 +459,6 @@ int main(void)
 		cmocka_unit_test(test_file),
 		cmocka_unit_test(test_getters),
 		cmocka_unit_test(test_unused_and_repeats),
-		cmocka_unit_test(test_uint_list),
 		cmocka_unit_test(test_mutations),
 	};
 

@@ -20,8 +20,8 @@
  *                            wrapped in "..." or '...' to keep blanks
  * There are no inline comments ("x = 1 # y" has the value "1 # y"), no
  * escapes and no line continuations. A key may repeat (ini_get returns the
- * last one, ini_next walks all of them); a section name may repeat, its
- * entries then all belong to that name.
+ * last one); a section name may repeat, its entries then all belong to that
+ * name.
  */
 
 #define INI_LINE_MAX 1024 /* longest line, in bytes, without the line end */
@@ -74,20 +74,12 @@ int ini_parse_file(struct ini *ini, const char *path, struct diag *err);
 int ini_parse_buffer(struct ini *ini, const char *name, const char *buf, size_t len,
 		     struct diag *err);
 
-/* The file name an entry came from. */
-const char *ini_entry_file(const struct ini *ini, const struct ini_entry *e);
-
 /* Lookups mark what they find as used. ini_get: the last entry of that key
- * in that section (all of them are marked), NULL if none. ini_next: the
- * entries of that key one by one in file order, start with prev = NULL. */
+ * in that section (all of them are marked), NULL if none. */
 const struct ini_entry *ini_get(struct ini *ini, const char *section, const char *key);
-const struct ini_entry *ini_next(struct ini *ini, const char *section, const char *key,
-				 const struct ini_entry *prev);
-void ini_mark_section_used(struct ini *ini, const char *section);
 
 /* Section headers in file order: start with prev = NULL. */
 const struct ini_section *ini_section_next(const struct ini *ini, const struct ini_section *prev);
-bool ini_has_section(const struct ini *ini, const char *section);
 
 /* Typed getters. Return 0 and set *ret, or a negative errno with *ret
  * untouched and *err filled (err may be NULL):
@@ -101,24 +93,15 @@ int ini_get_str(struct ini *ini, const char *section, const char *key, const cha
 		struct diag *err);
 int ini_get_double(struct ini *ini, const char *section, const char *key, double min,
 		   double max, double *ret, struct diag *err);
-int ini_get_long(struct ini *ini, const char *section, const char *key, long min, long max,
-		 long *ret, struct diag *err);
 /* Decimal or 0x-prefixed hexadecimal, no sign. */
 int ini_get_uint(struct ini *ini, const char *section, const char *key, unsigned long min,
 		 unsigned long max, unsigned long *ret, struct diag *err);
-/* A list of such integers separated by blanks and/or commas ("0xB4, 0xEF
- * ..."): up to ret_max of them into ret[], their number in *ret_n (0 for
- * an empty value). -E2BIG if there are more. */
-int ini_get_uint_list(struct ini *ini, const char *section, const char *key, unsigned long min,
-		      unsigned long max, unsigned long *ret, size_t ret_max, size_t *ret_n,
-		      struct diag *err);
 /* 1 yes y true t on / 0 no n false f off, any case (systemd's words). */
 int ini_get_bool(struct ini *ini, const char *section, const char *key, bool *ret,
 		 struct diag *err);
 
-/* The first entry no lookup has used (NULL if all were), and the same as
- * an error: -EINVAL with "file:line: unknown key 'k' in [s]", 0 if none. */
-const struct ini_entry *ini_first_unused(const struct ini *ini);
+/* The first entry no lookup has used as an error: -EINVAL with
+ * "file:line: unknown key 'k' in [s]", 0 if every entry was used. */
 int ini_check_unused(const struct ini *ini, struct diag *err);
 
 /* For a consumer's own complaint about an entry: fills *err with the

@@ -202,7 +202,8 @@ const struct dbc_message *dbc_find_message_by_name(const struct dbc *db, const c
 const struct dbc_signal *dbc_find_signal(const struct dbc *db, const struct dbc_message *msg,
 					 const char *name);
 
-/* The message a signal belongs to. */
+/* The message a signal belongs to. Public: the DBC API's way back from a
+ * signal (the fuzzers and tests use it). */
 const struct dbc_message *dbc_signal_message(const struct dbc *db, const struct dbc_signal *sig);
 
 /* Does the signal or message carry flaw f, and where (line and column)?
@@ -213,7 +214,8 @@ bool dbc_message_flaw(const struct dbc_message *msg, enum dbc_flaw f, struct dbc
 /* What flaw f is, in a few words ("factor 0, subnormal or not finite"). */
 const char *dbc_flaw_name(enum dbc_flaw f);
 
-/* The value-table text of a raw value, or NULL if the table has none. */
+/* The value-table text of a raw value, or NULL if the table has none. Public:
+ * dbc_value_raw's inverse, part of the installed DBC API (its test uses it). */
 const char *dbc_value_text(const struct dbc *db, const struct dbc_signal *sig, int64_t raw);
 
 /* The raw value named text in the signal's value table: 0 and *ret_raw, or -ENOENT. */

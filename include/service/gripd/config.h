@@ -235,7 +235,8 @@ struct config_override {
  * same in the float and the double build. */
 void config_fingerprint(const struct gripd_config *c, char ret[CONFIG_FINGERPRINT_MAX]);
 
-/* Every field at its default (no interfaces, no DBCs, nothing mapped). */
+/* Every field at its default (no interfaces, no DBCs, nothing mapped).
+ * Public for a program that builds its configuration in code (the tests do). */
 void config_defaults(struct gripd_config *ret);
 
 /* Read path into *ret. Returns 0, or a negative errno with *err filled:
@@ -246,7 +247,8 @@ int config_load(struct gripd_config *ret, const char *path, const struct config_
 		struct diag *err);
 
 /* The same from a buffer: name is used in messages, relative DBC paths are
- * resolved against dir (NULL: the current folder). */
+ * resolved against dir (NULL: the current folder). Public for a caller
+ * without a file: the fuzzer, the tests. */
 int config_load_buffer(struct gripd_config *ret, const char *name, const char *dir,
 		       const char *buf, size_t len, const struct config_override *ov,
 		       struct diag *err);
@@ -269,7 +271,8 @@ const char *config_estimate_name(enum config_estimate e);
  * seconds. Returns 0 or -EINVAL / -ERANGE (negative, or over an hour). */
 int config_parse_timespan(const char *s, int64_t *ret_us);
 
-/* The message's section, by DBC name; NULL if the file did not list it. */
+/* The message's section, by DBC name; NULL if the file did not list it.
+ * Public: the loader's files share it and its test reads a loaded file with it. */
 const struct config_message *config_find_message(const struct gripd_config *c, const char *name);
 
 /* Fill *err with the file, w's line and "key 'k' in [s]: <what>" (formatted:

@@ -60,7 +60,8 @@ int consist_init(struct consist *m, const struct consist_config *c);
  * inconsistent. */
 bool consist_step(struct consist *m, double nis, int dof, int64_t t_us);
 
-/* The p-quantile of chi-square with k degrees of freedom (Wilson-Hilferty), k >= 1. */
+/* The p-quantile of chi-square with k degrees of freedom (Wilson-Hilferty), k >= 1.
+ * Public for its unit test, which holds it against tabulated quantiles. */
 double consist_chi2_quantile(double p, int k);
 
 /* "consistency: updates=.. above=.. ..." into buf (snprintf's return). */

@@ -40,10 +40,14 @@
 const char *persist_param_name(enum observer_learned_param p);
 
 /* CRC-32 (IEEE 802.3, reflected, as zlib's crc32) of p[0..n), continuing
- * from crc (0 to start). */
+ * from crc (0 to start). Public for the tests, which forge files with a
+ * valid checksum. */
 uint32_t persist_crc32(uint32_t crc, const void *p, size_t n);
 
-/* The file's text for l into buf[size]. Returns its length, or -EINVAL (a
+/* persist_save and persist_load without the file: public so that their
+ * tests can cut, corrupt and compare texts in memory.
+ *
+ * The file's text for l into buf[size]. Returns its length, or -EINVAL (a
  * fingerprint that is empty, too long or not [0-9A-Za-z_-]) or -ENOSPC. */
 int persist_format(char *buf, size_t size, const char *fingerprint,
 		   const struct observer_learned *l);

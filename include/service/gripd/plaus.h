@@ -136,9 +136,6 @@ int plaus_init(struct plaus *p, const struct plaus_config *c, const struct plaus
 /* One step at t_us: returns the tripped checks, bit (1u << enum plaus_check). */
 uint32_t plaus_step(struct plaus *p, const struct plaus_input *in, int64_t t_us);
 
-/* Short name of a check ("yaw_wheels"), for the counters. */
-const char *plaus_check_name(enum plaus_check c);
-
 /* "plausibility: yaw_wheels=trips/failed/tripped ..." into buf (snprintf's return). */
 int plaus_counters_format(const struct plaus_counters *n, char *buf, size_t size);
 

@@ -12,7 +12,8 @@
  * Vector's unit names that VW's files carry ("Unit_DegreOfArcPerSecon",
  * "Unit_KiloMeterPerHour", ...). Returns 0 with its quantity and the
  * conversion si = value * *ret_scale + *ret_offset; -ENOENT for no unit
- * ("" or "-"); -EINVAL for a unit gripd does not know. */
+ * ("" or "-"); -EINVAL for a unit gripd does not know. Public for its unit
+ * test, which checks the DBC unit vocabulary through it. */
 int units_of_dbc(const char *unit, enum config_quantity *ret_q, double *ret_scale,
 		 double *ret_offset);
 
