@@ -62,6 +62,90 @@ void options_version(FILE *out)
 	fputs("gripd " GRIPD_VERSION "\n", out);
 }
 
+/* One option from getopt_long into *o; -EINVAL (said on err) for a wrong one. */
+static int apply_option(struct options *o, int c, char **argv, FILE *err)
+{
+	switch (c) {
+	case 'c':
+		o->config_path = optarg;
+		break;
+	case 'i':
+		o->interface = optarg;
+		break;
+	case 'r':
+		o->input_path = optarg;
+		break;
+	case 'w':
+		o->output_path = optarg;
+		break;
+	case OPT_DBC_INPUT:
+		o->dbc_input = optarg;
+		break;
+	case OPT_DBC_OUTPUT:
+		o->dbc_output = optarg;
+		break;
+	case OPT_DUMP_INPUTS:
+		o->dump_inputs = optarg;
+		break;
+	case OPT_DUMP_ESTIMATES:
+		o->dump_estimates = optarg;
+		break;
+	case OPT_CHECK:
+		o->check_only = true;
+		break;
+	case OPT_STATE:
+		o->state_path = optarg;
+		break;
+	case OPT_FORGET_STATE:
+		o->forget_state = true;
+		break;
+	case 'v':
+		o->verbosity++;
+		break;
+	case 'q':
+		o->verbosity--;
+		break;
+	case 'h':
+		o->help = true;
+		break;
+	case 'V':
+		o->version = true;
+		break;
+	case ':':
+		fprintf(err, "gripd: option '%s' needs an argument\n", argv[optind - 1]);
+		return -EINVAL;
+	default:
+		if (optopt != 0)
+			fprintf(err, "gripd: unknown option '-%c'\n", optopt);
+		else
+			fprintf(err, "gripd: unknown option '%s'\n", argv[optind - 1]);
+		return -EINVAL;
+	}
+	return 0;
+}
+
+/* What the options say together; -EINVAL (said on err) when they disagree. */
+static int check_options(const struct options *o, int argc, char **argv, FILE *err)
+{
+	if (optind < argc) {
+		fprintf(err, "gripd: unexpected argument '%s'\n", argv[optind]);
+		return -EINVAL;
+	}
+	if (o->config_path[0] == '\0') {
+		fprintf(err, "gripd: --config needs a file name\n");
+		return -EINVAL;
+	}
+	if (o->state_path != NULL && o->state_path[0] == '\0') {
+		fprintf(err, "gripd: --state needs a file name\n");
+		return -EINVAL;
+	}
+	if (o->output_path != NULL && o->input_path == NULL) {
+		fprintf(err, "gripd: --output is for offline mode: it needs --input\n");
+		return -EINVAL;
+	}
+	return 0;
+}
+
 int options_parse(struct options *ret, int argc, char **argv, FILE *err)
 {
 	static const struct option longopts[] = {
@@ -90,79 +174,11 @@ int options_parse(struct options *ret, int argc, char **argv, FILE *err)
 	opterr = 0;
 	optind = 1;
 	while ((c = getopt_long(argc, argv, ":c:i:r:w:vqhV", longopts, NULL)) != -1) {
-		switch (c) {
-		case 'c':
-			o.config_path = optarg;
-			break;
-		case 'i':
-			o.interface = optarg;
-			break;
-		case 'r':
-			o.input_path = optarg;
-			break;
-		case 'w':
-			o.output_path = optarg;
-			break;
-		case OPT_DBC_INPUT:
-			o.dbc_input = optarg;
-			break;
-		case OPT_DBC_OUTPUT:
-			o.dbc_output = optarg;
-			break;
-		case OPT_DUMP_INPUTS:
-			o.dump_inputs = optarg;
-			break;
-		case OPT_DUMP_ESTIMATES:
-			o.dump_estimates = optarg;
-			break;
-		case OPT_CHECK:
-			o.check_only = true;
-			break;
-		case OPT_STATE:
-			o.state_path = optarg;
-			break;
-		case OPT_FORGET_STATE:
-			o.forget_state = true;
-			break;
-		case 'v':
-			o.verbosity++;
-			break;
-		case 'q':
-			o.verbosity--;
-			break;
-		case 'h':
-			o.help = true;
-			break;
-		case 'V':
-			o.version = true;
-			break;
-		case ':':
-			fprintf(err, "gripd: option '%s' needs an argument\n", argv[optind - 1]);
+		if (apply_option(&o, c, argv, err) < 0)
 			goto usage;
-		default:
-			if (optopt != 0)
-				fprintf(err, "gripd: unknown option '-%c'\n", optopt);
-			else
-				fprintf(err, "gripd: unknown option '%s'\n", argv[optind - 1]);
-			goto usage;
-		}
 	}
-	if (optind < argc) {
-		fprintf(err, "gripd: unexpected argument '%s'\n", argv[optind]);
+	if (check_options(&o, argc, argv, err) < 0)
 		goto usage;
-	}
-	if (o.config_path[0] == '\0') {
-		fprintf(err, "gripd: --config needs a file name\n");
-		goto usage;
-	}
-	if (o.state_path != NULL && o.state_path[0] == '\0') {
-		fprintf(err, "gripd: --state needs a file name\n");
-		goto usage;
-	}
-	if (o.output_path != NULL && o.input_path == NULL) {
-		fprintf(err, "gripd: --output is for offline mode: it needs --input\n");
-		goto usage;
-	}
 	if (o.input_path != NULL && o.output_path == NULL)
 		o.output_path = "-";
 	*ret = o;
