@@ -1,4 +1,4 @@
-/* gripd's configuration: the CAN mapping ([Message <name>] with E2E, the inputs, [Output <name>]). */
+/* gripd's configuration: the CAN mapping ([Message <name>] and its E2E, the inputs, [Output]). */
 #include "gripd/config.h"
 
 #include "config_private.h"
@@ -316,7 +316,8 @@ static int channel_names(struct reader *r, const char *sec, struct config_channe
 	k = config_get_name(r, sec, "AddSignal", ch->add_signal, sizeof(ch->add_signal), &ch->add_where);
 	if (k < 0 && k != -ENOENT)
 		return k;
-	k = config_get_name(r, sec, "SignSignal", ch->sign_signal, sizeof(ch->sign_signal), &ch->sign_where);
+	k = config_get_name(r, sec, "SignSignal", ch->sign_signal, sizeof(ch->sign_signal),
+			    &ch->sign_where);
 	if (k < 0 && k != -ENOENT)
 		return k;
 	e = ini_get(r->ini, sec, "SignNegative");
@@ -327,7 +328,8 @@ static int channel_names(struct reader *r, const char *sec, struct config_channe
 		return k;
 	if (set)
 		ch->sign_negative = (uint8_t)v;
-	k = config_get_name(r, sec, "Qualifier", ch->qualifier, sizeof(ch->qualifier), &ch->qualifier_where);
+	k = config_get_name(r, sec, "Qualifier", ch->qualifier, sizeof(ch->qualifier),
+			    &ch->qualifier_where);
 	if (k < 0 && k != -ENOENT)
 		return k;
 	e = ini_get(r->ini, sec, "QualifierBad");
@@ -387,8 +389,8 @@ static int channel_range(struct reader *r, const char *sec, struct config_channe
 
 	e = ini_get(r->ini, sec, "NotAvailable");
 	if (e) {
-		k = config_parse_int_list(r, e, true, INT64_MIN + 1, INT64_MAX, ch->na_raw, CONFIG_NA_MAX,
-				   &ch->n_na);
+		k = config_parse_int_list(r, e, true, INT64_MIN + 1, INT64_MAX, ch->na_raw,
+					  CONFIG_NA_MAX, &ch->n_na);
 		if (k < 0)
 			return k;
 	}
@@ -427,8 +429,8 @@ int config_read_channel(struct reader *r, enum config_input in)
 		if (!input_info[in].required)
 			return 0;
 		config_err_at(r->err, r->c->path, 0,
-		       "missing section [%s]: every estimator input but BrakePressure must be mapped",
-		       sec);
+			      "missing section [%s]: every estimator input but BrakePressure must be mapped",
+			      sec);
 		return -EINVAL;
 	}
 	ch->mapped = true;

@@ -1,4 +1,4 @@
-/* gripd's configuration: [Vehicle], [Tuning], [Plausibility], [Consistency], [State], fingerprint. */
+/* gripd's configuration: [Vehicle], [Tuning], [Plausibility], [Consistency], [State]; fingerprint. */
 #include "gripd/config.h"
 
 #include "config_private.h"
