@@ -34,7 +34,7 @@ import sys
 
 import cantools
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'pylib'))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'pylib'))
 from gripd_testlib import e2e_crc  # noqa: E402
 
 TRIGGER = 0x0B1
