@@ -84,7 +84,7 @@ void sim_openloop_step(struct sim_openloop *c, double delta_rad, double mu, doub
 	}
 }
 
-void sim_openloop_sense(struct sim_openloop *c, double dt_s, struct observer_input *ret)
+void sim_openloop_sense(struct sim_openloop *c, double dt_s, struct observer_sample *ret)
 {
 	struct sim_wheel_reading ws;
 	struct sim_dyn_reading dyn;

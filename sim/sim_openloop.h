@@ -33,7 +33,7 @@ void sim_openloop_init(struct sim_openloop *c, const struct sim_vehicle_params *
 void sim_openloop_step(struct sim_openloop *c, double delta_rad, double mu, double dt_s);
 /* The sensors now, in the observer's units, every input valid, dt_s the
  * step. */
-void sim_openloop_sense(struct sim_openloop *c, double dt_s, struct observer_input *ret);
+void sim_openloop_sense(struct sim_openloop *c, double dt_s, struct observer_sample *ret);
 double sim_openloop_beta(const struct sim_openloop *c);
 /* The built-in chicane: after 1 s straight, two steering sweeps of opposite
  * sign (swa_amp_rad at the steering wheel, 2 s each, 0.5 s apart), then

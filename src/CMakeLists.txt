@@ -57,10 +57,10 @@ gripd_layer(service
   config_vehicle.c
   consist.c
   dbcuse.c
-  inputs.c
   outcheck.c
   persist.c
   plaus.c
+  sensor.c
   service.c
   supervise.c
   units.c)

@@ -30,10 +30,10 @@ void observer_tuning_defaults(struct observer_tuning *ret_t)
 	ret_t->p0_sd[OBS_ST_VG] = GD_R(0.5);
 	ret_t->p0_sd[OBS_ST_YAW_RATE] = GD_R(0.05);
 	ret_t->p0_sd[OBS_ST_BETA] = GD_R(0.03);
-	ret_t->p0_sd[OBS_ST_FY11] = GD_R(500.0);
-	ret_t->p0_sd[OBS_ST_FY12] = GD_R(500.0);
-	ret_t->p0_sd[OBS_ST_FY21] = GD_R(500.0);
-	ret_t->p0_sd[OBS_ST_FY22] = GD_R(500.0);
+	ret_t->p0_sd[OBS_ST_FY_FL] = GD_R(500.0);
+	ret_t->p0_sd[OBS_ST_FY_FR] = GD_R(500.0);
+	ret_t->p0_sd[OBS_ST_FY_RL] = GD_R(500.0);
+	ret_t->p0_sd[OBS_ST_FY_RR] = GD_R(500.0);
 	ret_t->p0_sd[OBS_ST_MU] = GD_R(0.3);
 	ret_t->p0_sd[OBS_ST_C_FRONT] = GD_R(0.15);
 	ret_t->p0_sd[OBS_ST_C_REAR] = GD_R(0.15);
@@ -41,10 +41,10 @@ void observer_tuning_defaults(struct observer_tuning *ret_t)
 	ret_t->q_sd_per_sqrt_s[OBS_ST_VG] = GD_R(0.02);
 	ret_t->q_sd_per_sqrt_s[OBS_ST_YAW_RATE] = GD_R(0.02);
 	ret_t->q_sd_per_sqrt_s[OBS_ST_BETA] = GD_R(0.003);
-	ret_t->q_sd_per_sqrt_s[OBS_ST_FY11] = GD_R(800.0);
-	ret_t->q_sd_per_sqrt_s[OBS_ST_FY12] = GD_R(800.0);
-	ret_t->q_sd_per_sqrt_s[OBS_ST_FY21] = GD_R(800.0);
-	ret_t->q_sd_per_sqrt_s[OBS_ST_FY22] = GD_R(800.0);
+	ret_t->q_sd_per_sqrt_s[OBS_ST_FY_FL] = GD_R(800.0);
+	ret_t->q_sd_per_sqrt_s[OBS_ST_FY_FR] = GD_R(800.0);
+	ret_t->q_sd_per_sqrt_s[OBS_ST_FY_RL] = GD_R(800.0);
+	ret_t->q_sd_per_sqrt_s[OBS_ST_FY_RR] = GD_R(800.0);
 	ret_t->q_sd_per_sqrt_s[OBS_ST_MU] = GD_R(0.1);
 	ret_t->q_sd_per_sqrt_s[OBS_ST_C_FRONT] = GD_R(2e-4);
 	ret_t->q_sd_per_sqrt_s[OBS_ST_C_REAR] = GD_R(2e-4);
@@ -154,10 +154,10 @@ static void unscale(const struct observer *o, const gd_real *x, struct vehicle_s
 	s->vg_mps = x[OBS_ST_VG] * o->scale[OBS_ST_VG];
 	s->yaw_rate_rps = x[OBS_ST_YAW_RATE];
 	s->beta_rad = x[OBS_ST_BETA];
-	s->fy_n[VEHICLE_WHEEL_11] = x[OBS_ST_FY11] * o->scale[OBS_ST_FY11];
-	s->fy_n[VEHICLE_WHEEL_12] = x[OBS_ST_FY12] * o->scale[OBS_ST_FY12];
-	s->fy_n[VEHICLE_WHEEL_21] = x[OBS_ST_FY21] * o->scale[OBS_ST_FY21];
-	s->fy_n[VEHICLE_WHEEL_22] = x[OBS_ST_FY22] * o->scale[OBS_ST_FY22];
+	s->fy_n[VEHICLE_WHEEL_FL] = x[OBS_ST_FY_FL] * o->scale[OBS_ST_FY_FL];
+	s->fy_n[VEHICLE_WHEEL_FR] = x[OBS_ST_FY_FR] * o->scale[OBS_ST_FY_FR];
+	s->fy_n[VEHICLE_WHEEL_RL] = x[OBS_ST_FY_RL] * o->scale[OBS_ST_FY_RL];
+	s->fy_n[VEHICLE_WHEEL_RR] = x[OBS_ST_FY_RR] * o->scale[OBS_ST_FY_RR];
 }
 
 static gd_real model_mu(const struct observer *o, const gd_real *x)
@@ -186,10 +186,10 @@ static void obs_process(gd_real *ret_x, const gd_real *x, const gd_real *u, gd_r
 	ret_x[OBS_ST_VG] = s.vg_mps * o->inv_scale[OBS_ST_VG];
 	ret_x[OBS_ST_YAW_RATE] = s.yaw_rate_rps;
 	ret_x[OBS_ST_BETA] = s.beta_rad;
-	ret_x[OBS_ST_FY11] = s.fy_n[VEHICLE_WHEEL_11] * o->inv_scale[OBS_ST_FY11];
-	ret_x[OBS_ST_FY12] = s.fy_n[VEHICLE_WHEEL_12] * o->inv_scale[OBS_ST_FY12];
-	ret_x[OBS_ST_FY21] = s.fy_n[VEHICLE_WHEEL_21] * o->inv_scale[OBS_ST_FY21];
-	ret_x[OBS_ST_FY22] = s.fy_n[VEHICLE_WHEEL_22] * o->inv_scale[OBS_ST_FY22];
+	ret_x[OBS_ST_FY_FL] = s.fy_n[VEHICLE_WHEEL_FL] * o->inv_scale[OBS_ST_FY_FL];
+	ret_x[OBS_ST_FY_FR] = s.fy_n[VEHICLE_WHEEL_FR] * o->inv_scale[OBS_ST_FY_FR];
+	ret_x[OBS_ST_FY_RL] = s.fy_n[VEHICLE_WHEEL_RL] * o->inv_scale[OBS_ST_FY_RL];
+	ret_x[OBS_ST_FY_RR] = s.fy_n[VEHICLE_WHEEL_RR] * o->inv_scale[OBS_ST_FY_RR];
 	ret_x[OBS_ST_MU] = x[OBS_ST_MU];
 	ret_x[OBS_ST_C_FRONT] = x[OBS_ST_C_FRONT];
 	ret_x[OBS_ST_C_REAR] = x[OBS_ST_C_REAR];
@@ -302,8 +302,8 @@ int observer_init(struct observer *o, const struct vehicle_params *veh,
 	for (i = 0; i < OBS_ST_N; i++)
 		o->scale[i] = GD_R(1.0);
 	o->scale[OBS_ST_VG] = OBSERVER_VG_UNIT_MPS;
-	o->scale[OBS_ST_FY11] = o->scale[OBS_ST_FY12] = fz0f;
-	o->scale[OBS_ST_FY21] = o->scale[OBS_ST_FY22] = fz0r;
+	o->scale[OBS_ST_FY_FL] = o->scale[OBS_ST_FY_FR] = fz0f;
+	o->scale[OBS_ST_FY_RL] = o->scale[OBS_ST_FY_RR] = fz0r;
 	for (i = 0; i < OBS_ST_N; i++) {
 		gd_real qs = tun->q_sd_per_sqrt_s[i] / o->scale[i];
 
@@ -337,7 +337,7 @@ int observer_init(struct observer *o, const struct vehicle_params *veh,
 	hi[OBS_ST_YAW_RATE] = YAW_RATE_MAX_RPS;
 	lo[OBS_ST_BETA] = -BETA_MAX_RAD;
 	hi[OBS_ST_BETA] = BETA_MAX_RAD;
-	for (i = OBS_ST_FY11; i <= OBS_ST_FY22; i++) {
+	for (i = OBS_ST_FY_FL; i <= OBS_ST_FY_RR; i++) {
 		lo[i] = -FY_MAX_UNITS;
 		hi[i] = FY_MAX_UNITS;
 	}
@@ -450,10 +450,10 @@ static void set_kinematic(struct observer *o, gd_real v, gd_real yaw_rate, gd_re
 	u->x[OBS_ST_VG] = v * o->inv_scale[OBS_ST_VG];
 	u->x[OBS_ST_YAW_RATE] = yaw_rate;
 	u->x[OBS_ST_BETA] = GD_ATAN(o->veh.l2_m * o->in.tan_delta / l);
-	u->x[OBS_ST_FY11] = ff * o->inv_scale[OBS_ST_FY11];
-	u->x[OBS_ST_FY12] = ff * o->inv_scale[OBS_ST_FY12];
-	u->x[OBS_ST_FY21] = fr * o->inv_scale[OBS_ST_FY21];
-	u->x[OBS_ST_FY22] = fr * o->inv_scale[OBS_ST_FY22];
+	u->x[OBS_ST_FY_FL] = ff * o->inv_scale[OBS_ST_FY_FL];
+	u->x[OBS_ST_FY_FR] = ff * o->inv_scale[OBS_ST_FY_FR];
+	u->x[OBS_ST_FY_RL] = fr * o->inv_scale[OBS_ST_FY_RL];
+	u->x[OBS_ST_FY_RR] = fr * o->inv_scale[OBS_ST_FY_RR];
 	for (i = 0; i < nx; i++) {
 		if (u->x[i] < u->x_min[i])
 			u->x[i] = u->x_min[i];
@@ -523,8 +523,8 @@ static void fill_output(const struct observer *o, uint32_t status, struct observ
 	ret->beta_rad = u->x[OBS_ST_BETA];
 	ret->beta_sd_rad = sd[OBS_ST_BETA];
 	for (w = 0; w < VEHICLE_WHEEL_N; w++) {
-		ret->fy_n[w] = u->x[OBS_ST_FY11 + w] * o->scale[OBS_ST_FY11 + w];
-		ret->fy_sd_n[w] = sd[OBS_ST_FY11 + w];
+		ret->fy_n[w] = u->x[OBS_ST_FY_FL + w] * o->scale[OBS_ST_FY_FL + w];
+		ret->fy_sd_n[w] = sd[OBS_ST_FY_FL + w];
 	}
 	ret->mu = o->mu_grid.mean;
 	ret->mu_sd = o->mu_grid.sd;
@@ -579,7 +579,7 @@ static void fill_output(const struct observer *o, uint32_t status, struct observ
 /* The sensor zeros from the kinematic relations that hold whatever the tyres
  * do (docs/model.md, "Learning the car").  yaw, ay: the sensor's readings;
  * vx the wheels' speed; ay_lin: the body ay below which the tyres are linear. */
-static void learn_zeros(struct observer *o, const struct observer_input *in, int have_yaw,
+static void learn_zeros(struct observer *o, const struct observer_sample *in, int have_yaw,
                         int have_ay, unsigned wheel_mask, gd_real vx, gd_real ay_lin, gd_real dt)
 {
 	gd_real yaw = in->yaw_rate_rps, ay = in->ay_mps2;
@@ -604,10 +604,10 @@ static void learn_zeros(struct observer *o, const struct observer_input *in, int
 	if (have_yaw && standing) {
 		(void)learn_line_update(&o->zero_yaw, GD_R(0.0), yaw, dt);
 	} else if (have_yaw && !o->low_speed && vx > LEARN_MIN_VX_MPS &&
-	           (wheel_mask & (1u << VEHICLE_WHEEL_21)) && (wheel_mask & (1u << VEHICLE_WHEEL_22)) &&
+	           (wheel_mask & (1u << VEHICLE_WHEEL_RL)) && (wheel_mask & (1u << VEHICLE_WHEEL_RR)) &&
 	           GD_FABS(in->ax_mps2) < YAW_LINE_MAX_AX_MPS2 && GD_FABS(yaw) < GD_R(0.15) &&
 	           (!have_ay || GD_FABS(ay) < YAW_LINE_MAX_AY_MPS2)) {
-		gd_real r_w = (in->wheel_mps[VEHICLE_WHEEL_22] - in->wheel_mps[VEHICLE_WHEEL_21]) /
+		gd_real r_w = (in->wheel_mps[VEHICLE_WHEEL_RR] - in->wheel_mps[VEHICLE_WHEEL_RL]) /
 		              o->veh.track_m;
 
 		(void)learn_line_update(&o->zero_yaw, vx, yaw - r_w, dt);
@@ -751,8 +751,8 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 	vehicle_model_sincos(u->x[OBS_ST_BETA], &s, &c);
 	vehicle_model_tan_alpha(p, &o->in, v * c, v * s, u->x[OBS_ST_YAW_RATE], ta);
 	for (axle = 0; axle < MUGRID_AXLES; axle++) {
-		int w0 = axle == 0 ? VEHICLE_WHEEL_11 : VEHICLE_WHEEL_21;
-		int s0 = OBS_ST_FY11 + w0, s1 = s0 + 1, sk = axle == 0 ? OBS_ST_C_FRONT : OBS_ST_C_REAR;
+		int w0 = axle == 0 ? VEHICLE_WHEEL_FL : VEHICLE_WHEEL_RL;
+		int s0 = OBS_ST_FY_FL + w0, s1 = s0 + 1, sk = axle == 0 ? OBS_ST_C_FRONT : OBS_ST_C_REAR;
 		gd_real sc = o->scale[s0];
 		gd_real k = u->x[sk];
 		gd_real f_est = (u->x[s0] + u->x[s1]) * sc;
@@ -818,7 +818,7 @@ static int tyres_linear(const struct observer *o, gd_real mu_low)
 	int w;
 
 	for (w = 0; w < VEHICLE_WHEEL_N; w++) {
-		gd_real f = GD_FABS(u->x[OBS_ST_FY11 + w] * o->scale[OBS_ST_FY11 + w]);
+		gd_real f = GD_FABS(u->x[OBS_ST_FY_FL + w] * o->scale[OBS_ST_FY_FL + w]);
 
 		if (f > o->tun.lin_util_max * mu_low * o->in.fz_n[w])
 			return 0;
@@ -846,7 +846,7 @@ struct obs_step {
 
 /* The step cannot run (no time step, or no steering): the last output again,
  * marked refused; the time is kept for the next step that runs. */
-static int refuse_step(struct observer *o, const struct observer_input *in,
+static int refuse_step(struct observer *o, const struct observer_sample *in,
                        struct observer_output *ret)
 {
 	const gd_real dt = in->dt_s;
@@ -866,7 +866,7 @@ static int refuse_step(struct observer *o, const struct observer_input *in,
 
 /* 1. Which inputs are usable, with the learned zeros removed; the time step,
  * with refused steps' time added.  -EINVAL when the step cannot run. */
-static int take_inputs(struct observer *o, const struct observer_input *in, struct obs_step *s)
+static int take_inputs(struct observer *o, const struct observer_sample *in, struct obs_step *s)
 {
 	const struct observer_tuning *t = &o->tun;
 	unsigned rejected = 0;
@@ -922,7 +922,7 @@ static int take_inputs(struct observer *o, const struct observer_input *in, stru
 /* 2. The step's model inputs, computed once for every sigma point; the
  * relaxation runs on the current speed estimate.  The roll filter takes the
  * learned ay gain as its roll gradient. */
-static void model_inputs(struct observer *o, const struct observer_input *in, struct obs_step *s)
+static void model_inputs(struct observer *o, const struct observer_sample *in, struct obs_step *s)
 {
 	struct ukf *u = &o->ukf;
 
@@ -1182,7 +1182,7 @@ static gd_real grid_update(struct observer *o, struct obs_step *s)
 	return info;
 }
 
-int observer_step(struct observer *o, const struct observer_input *in,
+int observer_step(struct observer *o, const struct observer_sample *in,
                   struct observer_output *ret)
 {
 	struct obs_step s;

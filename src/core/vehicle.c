@@ -162,13 +162,13 @@ void vehicle_inputs_compute_tilt(const struct vehicle_params *p, gd_real steer_w
 	ret_in->tan_delta = ret_in->sin_delta / ret_in->cos_delta;
 
 	/* ay > 0 (turning left) loads the right-hand wheels */
-	ret_in->fz_n[VEHICLE_WHEEL_11] = fz0f - dlong - dlat_f;
-	ret_in->fz_n[VEHICLE_WHEEL_12] = fz0f - dlong + dlat_f;
-	ret_in->fz_n[VEHICLE_WHEEL_21] = fz0r + dlong - dlat_r;
-	ret_in->fz_n[VEHICLE_WHEEL_22] = fz0r + dlong + dlat_r;
+	ret_in->fz_n[VEHICLE_WHEEL_FL] = fz0f - dlong - dlat_f;
+	ret_in->fz_n[VEHICLE_WHEEL_FR] = fz0f - dlong + dlat_f;
+	ret_in->fz_n[VEHICLE_WHEEL_RL] = fz0r + dlong - dlat_r;
+	ret_in->fz_n[VEHICLE_WHEEL_RR] = fz0r + dlong + dlat_r;
 	for (w = 0; w < VEHICLE_WHEEL_N; w++) {
-		gd_real fz0 = w < VEHICLE_WHEEL_21 ? fz0f : fz0r;
-		gd_real c0 = w < VEHICLE_WHEEL_21 ? p->c_front_npr : p->c_rear_npr;
+		gd_real fz0 = w < VEHICLE_WHEEL_RL ? fz0f : fz0r;
+		gd_real c0 = w < VEHICLE_WHEEL_RL ? p->c_front_npr : p->c_rear_npr;
 		gd_real c;
 
 		/* wheel lifted (below a milligram-force: also keeps 1/Fz finite) */
@@ -191,23 +191,23 @@ void vehicle_inputs_compute_tilt(const struct vehicle_params *p, gd_real steer_w
 	} else {
 		front_share = p->brake_front_share;
 	}
-	ret_in->fx_n[VEHICLE_WHEEL_11] = GD_R(0.5) * fx_total * front_share;
-	ret_in->fx_n[VEHICLE_WHEEL_12] = ret_in->fx_n[VEHICLE_WHEEL_11];
-	ret_in->fx_n[VEHICLE_WHEEL_21] = GD_R(0.5) * fx_total * (GD_R(1.0) - front_share);
-	ret_in->fx_n[VEHICLE_WHEEL_22] = ret_in->fx_n[VEHICLE_WHEEL_21];
+	ret_in->fx_n[VEHICLE_WHEEL_FL] = GD_R(0.5) * fx_total * front_share;
+	ret_in->fx_n[VEHICLE_WHEEL_FR] = ret_in->fx_n[VEHICLE_WHEEL_FL];
+	ret_in->fx_n[VEHICLE_WHEEL_RL] = GD_R(0.5) * fx_total * (GD_R(1.0) - front_share);
+	ret_in->fx_n[VEHICLE_WHEEL_RR] = ret_in->fx_n[VEHICLE_WHEEL_RL];
 	for (w = 0; w < VEHICLE_WHEEL_N; w++)
 		ret_in->fx_sq_n2[w] = ret_in->fx_n[w] * ret_in->fx_n[w];
 
 	{
 		const gd_real *fx = ret_in->fx_n;
-		gd_real fx_f = fx[VEHICLE_WHEEL_11] + fx[VEHICLE_WHEEL_12];
+		gd_real fx_f = fx[VEHICLE_WHEEL_FL] + fx[VEHICLE_WHEEL_FR];
 
-		ret_in->fx_body_x_n = fx_f * ret_in->cos_delta + (fx[VEHICLE_WHEEL_21] + fx[VEHICLE_WHEEL_22]);
+		ret_in->fx_body_x_n = fx_f * ret_in->cos_delta + (fx[VEHICLE_WHEEL_RL] + fx[VEHICLE_WHEEL_RR]);
 		ret_in->fx_body_y_n = fx_f * ret_in->sin_delta;
 		ret_in->fx_body_mz_nm = p->l1_m * ret_in->fx_body_y_n +
 		                        GD_R(0.5) * p->track_m *
-		                        ((fx[VEHICLE_WHEEL_12] - fx[VEHICLE_WHEEL_11]) * ret_in->cos_delta +
-		                         (fx[VEHICLE_WHEEL_22] - fx[VEHICLE_WHEEL_21]));
+		                        ((fx[VEHICLE_WHEEL_FR] - fx[VEHICLE_WHEEL_FL]) * ret_in->cos_delta +
+		                         (fx[VEHICLE_WHEEL_RR] - fx[VEHICLE_WHEEL_RL]));
 	}
 	ret_in->dt_s = dt_s;
 	ret_in->per_mass = GD_R(1.0) / m;
@@ -268,7 +268,7 @@ int vehicle_vx_from_wheels(const struct vehicle_params *p, const struct vehicle_
 
 		if (!(valid_mask & (1u << w)))
 			continue;
-		if (w < VEHICLE_WHEEL_21) {
+		if (w < VEHICLE_WHEEL_RL) {
 			/* rolling speed = u cos(delta) + (vy + L1 r) sin(delta), with
 			 * u = vx -+ (E/2) r and vy ~ vx beta ~ ws beta */
 			gd_real lat = ws * beta_rad + p->l1_m * yaw_rate_rps;
@@ -277,14 +277,14 @@ int vehicle_vx_from_wheels(const struct vehicle_params *p, const struct vehicle_
 		} else {
 			est = ws;
 		}
-		est += (w == VEHICLE_WHEEL_11 || w == VEHICLE_WHEEL_21) ? half_e_r : -half_e_r;
+		est += (w == VEHICLE_WHEEL_FL || w == VEHICLE_WHEEL_RL) ? half_e_r : -half_e_r;
 		/* insertion into ascending order */
 		for (i = n; i > 0 && v[i - 1] > est; i--) {
 			v[i] = v[i - 1];
 			axle_of[i] = axle_of[i - 1];
 		}
 		v[i] = est;
-		axle_of[i] = w < VEHICLE_WHEEL_21 ? 0 : 1;
+		axle_of[i] = w < VEHICLE_WHEEL_RL ? 0 : 1;
 		n++;
 	}
 	if (n == 0)

@@ -162,10 +162,10 @@ static inline void vehicle_model_tan_alpha(const struct vehicle_params *p, const
 	gd_real w_f = vy + p->l1_m * r;
 	gd_real w_r = vy - p->l2_m * r;
 
-	ret_tan[VEHICLE_WHEEL_11] = (td * u_l - w_f) / vehicle_model_max(u_l + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	ret_tan[VEHICLE_WHEEL_12] = (td * u_r - w_f) / vehicle_model_max(u_r + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	ret_tan[VEHICLE_WHEEL_21] = -w_r / vehicle_model_max(u_l, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	ret_tan[VEHICLE_WHEEL_22] = -w_r / vehicle_model_max(u_r, VEHICLE_MODEL_MIN_WHEEL_MPS);
+	ret_tan[VEHICLE_WHEEL_FL] = (td * u_l - w_f) / vehicle_model_max(u_l + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
+	ret_tan[VEHICLE_WHEEL_FR] = (td * u_r - w_f) / vehicle_model_max(u_r + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
+	ret_tan[VEHICLE_WHEEL_RL] = -w_r / vehicle_model_max(u_l, VEHICLE_MODEL_MIN_WHEEL_MPS);
+	ret_tan[VEHICLE_WHEEL_RR] = -w_r / vehicle_model_max(u_r, VEHICLE_MODEL_MIN_WHEEL_MPS);
 }
 
 /* The tyre's force (vehicle_model_tyre) and its slope dFy / d(tan alpha),
@@ -214,17 +214,17 @@ static inline void vehicle_model_tyre_forces(const struct vehicle_params *p, con
 
 	/* tan(alpha) = tan(delta - atan(w/u)) = (tan delta u - w) / (u + tan delta w) */
 	t = (td * u_l - w_f) / vehicle_model_max(u_l + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_11, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_11] = e * vehicle_model_tyre(p, kf * in->c_npr[VEHICLE_WHEEL_11], t, g, ig);
+	e = vehicle_model_grip(in, VEHICLE_WHEEL_FL, mu_eff, inv_mu, &g, &ig);
+	ret_fy_ss_n[VEHICLE_WHEEL_FL] = e * vehicle_model_tyre(p, kf * in->c_npr[VEHICLE_WHEEL_FL], t, g, ig);
 	t = (td * u_r - w_f) / vehicle_model_max(u_r + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_12, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_12] = e * vehicle_model_tyre(p, kf * in->c_npr[VEHICLE_WHEEL_12], t, g, ig);
+	e = vehicle_model_grip(in, VEHICLE_WHEEL_FR, mu_eff, inv_mu, &g, &ig);
+	ret_fy_ss_n[VEHICLE_WHEEL_FR] = e * vehicle_model_tyre(p, kf * in->c_npr[VEHICLE_WHEEL_FR], t, g, ig);
 	t = -w_r / vehicle_model_max(u_l, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_21, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_21] = e * vehicle_model_tyre(p, kr * in->c_npr[VEHICLE_WHEEL_21], t, g, ig);
+	e = vehicle_model_grip(in, VEHICLE_WHEEL_RL, mu_eff, inv_mu, &g, &ig);
+	ret_fy_ss_n[VEHICLE_WHEEL_RL] = e * vehicle_model_tyre(p, kr * in->c_npr[VEHICLE_WHEEL_RL], t, g, ig);
 	t = -w_r / vehicle_model_max(u_r, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_22, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_22] = e * vehicle_model_tyre(p, kr * in->c_npr[VEHICLE_WHEEL_22], t, g, ig);
+	e = vehicle_model_grip(in, VEHICLE_WHEEL_RR, mu_eff, inv_mu, &g, &ig);
+	ret_fy_ss_n[VEHICLE_WHEEL_RR] = e * vehicle_model_tyre(p, kr * in->c_npr[VEHICLE_WHEEL_RR], t, g, ig);
 }
 
 /* Body-frame resultant of the wheel forces fy (lateral, wheel frame) and the
@@ -234,15 +234,15 @@ static inline void vehicle_model_body_forces(const struct vehicle_params *p, con
                                gd_real *ret_mz)
 {
 	gd_real sd = in->sin_delta, cd = in->cos_delta;
-	gd_real fy_f = fy[VEHICLE_WHEEL_11] + fy[VEHICLE_WHEEL_12];
-	gd_real fy_r = fy[VEHICLE_WHEEL_21] + fy[VEHICLE_WHEEL_22];
+	gd_real fy_f = fy[VEHICLE_WHEEL_FL] + fy[VEHICLE_WHEEL_FR];
+	gd_real fy_r = fy[VEHICLE_WHEEL_RL] + fy[VEHICLE_WHEEL_RR];
 	gd_real fy_f_y = fy_f * cd;
 
 	/* the longitudinal forces' share was summed once per step */
 	*ret_fx = in->fx_body_x_n - fy_f * sd;
 	*ret_fy = in->fx_body_y_n + fy_f_y + fy_r;
 	*ret_mz = in->fx_body_mz_nm + p->l1_m * fy_f_y - p->l2_m * fy_r +
-	          GD_R(0.5) * p->track_m * (fy[VEHICLE_WHEEL_11] - fy[VEHICLE_WHEEL_12]) * sd;
+	          GD_R(0.5) * p->track_m * (fy[VEHICLE_WHEEL_FL] - fy[VEHICLE_WHEEL_FR]) * sd;
 }
 
 /* Below this speed the sideslip equation's 1/Vg is held (the caller's
@@ -304,8 +304,8 @@ static inline void vehicle_model_measure(const struct vehicle_params *p,
 	vehicle_model_sincos(x->beta_rad, &s, &c);
 	*ret_vx_mps = x->vg_mps * c;
 	/* the Y component of body_forces, alone */
-	*ret_ay_mps2 = (in->fx_body_y_n + (fy[VEHICLE_WHEEL_11] + fy[VEHICLE_WHEEL_12]) * in->cos_delta +
-	                (fy[VEHICLE_WHEEL_21] + fy[VEHICLE_WHEEL_22])) * in->per_mass;
+	*ret_ay_mps2 = (in->fx_body_y_n + (fy[VEHICLE_WHEEL_FL] + fy[VEHICLE_WHEEL_FR]) * in->cos_delta +
+	                (fy[VEHICLE_WHEEL_RL] + fy[VEHICLE_WHEEL_RR])) * in->per_mass;
 }
 
 #endif

@@ -211,10 +211,10 @@ static void log_message_frame(struct daemon *d, const struct canframe *f, int64_
 		}
 	}
 	for (k = 0; k < fr->n_channels; k++) {
-		const struct inputs_channel *ch = &s->channels[m->channels[k]];
-		enum inputs_verdict v = fr->channel[k];
+		const struct sensor_channel *ch = &s->channels[m->channels[k]];
+		enum sensor_verdict v = fr->channel[k];
 
-		if (v != INPUTS_OK && v != INPUTS_INVALID) {
+		if (v != SENSOR_OK && v != SENSOR_INVALID) {
 			d->n.input_rejected++;
 			if (log_burst_ok(d->n.input_rejected, &announce)) {
 				if (announce) {
@@ -224,14 +224,14 @@ static void log_message_frame(struct daemon *d, const struct canframe *f, int64_
 						name = message_name(d, f);
 					log_msg(LOG_NOTICE, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
 						": %s value rejected: %s", w, FRAME_ID_ARG(f), name,
-						FRAME_TS_ARG(f), config_input_name(ch->input),
-						inputs_verdict_name(v));
+						FRAME_TS_ARG(f), config_sensor_name(ch->input),
+						sensor_verdict_name(v));
 				}
 			}
 		}
-		if (d->dump_inputs != NULL && v == INPUTS_OK)
+		if (d->dump_inputs != NULL && v == SENSOR_OK)
 			fprintf(d->dump_inputs, "%" PRId64 ",%s,%.17g\n", t_us,
-				config_input_name(ch->input), ch->value);
+				config_sensor_name(ch->input), ch->value);
 	}
 }
 

@@ -26,8 +26,8 @@ void config_defaults(struct gripd_config *ret)
 	ret->recovery_frames = 3;
 	ret->settle_us = 200000;
 	ret->max_step_us = 0;
-	for (i = 0; i < CONFIG_IN_X_MAX; i++)
-		config_channel_defaults(&ret->channels[i], (enum config_input)i);
+	for (i = 0; i < CONFIG_SENSOR_X_MAX; i++)
+		config_channel_defaults(&ret->channels[i], (enum config_sensor)i);
 	vehicle_params_defaults(&ret->vehicle);
 	observer_tuning_defaults(&ret->tuning);
 	plaus_config_defaults(&ret->plaus);
@@ -164,8 +164,8 @@ static int check_sections(struct reader *r)
 		config_where_section(&w, s);
 		for (j = 0; j < ARRAY_SIZE(fixed); j++)
 			known = known || strcmp(s->name, fixed[j]) == 0;
-		for (j = 0; j < CONFIG_IN_X_MAX; j++)
-			known = known || strcmp(s->name, config_input_name((enum config_input)j)) == 0;
+		for (j = 0; j < CONFIG_SENSOR_X_MAX; j++)
+			known = known || strcmp(s->name, config_sensor_name((enum config_sensor)j)) == 0;
 		if (starts_with(s->name, MSG_PREFIX) || starts_with(s->name, OUT_PREFIX)) {
 			for (t = ini_section_next(r->ini, NULL); t != s; t = ini_section_next(r->ini, t))
 				if (strcmp(t->name, s->name) == 0)
@@ -252,8 +252,8 @@ static int read_all(struct reader *r)
 	if (!config_find_message(c, c->trigger))
 		return config_error_at(c, &c->trigger_where, r->err,
 				       "no [Message %s] section for the trigger", c->trigger);
-	for (i = 0; i < CONFIG_IN_X_MAX; i++) {
-		k = config_read_channel(r, (enum config_input)i);
+	for (i = 0; i < CONFIG_SENSOR_X_MAX; i++) {
+		k = config_read_channel(r, (enum config_sensor)i);
 		if (k < 0)
 			return k;
 	}

@@ -25,16 +25,16 @@ struct input_info {
  * steering wheel +-1000 deg (about 3 turns lock to lock is +-540), wheels
  * 0..100 m/s (360 km/h), yaw rate +-2.5 rad/s (143 deg/s), accelerations
  * +-20 m/s^2 (2 g), brake pressure -10..350 bar. */
-static const struct input_info input_info[CONFIG_IN_X_MAX] = {
-	[CONFIG_IN_STEERING_WHEEL_ANGLE] = { "SteeringWheelAngle", CONFIG_Q_ANGLE, -1000.0 * DEG, 1000.0 * DEG, true },
-	[CONFIG_IN_WHEEL_SPEED_FL] = { "WheelSpeedFL", CONFIG_Q_SPEED, 0.0, 100.0, true },
-	[CONFIG_IN_WHEEL_SPEED_FR] = { "WheelSpeedFR", CONFIG_Q_SPEED, 0.0, 100.0, true },
-	[CONFIG_IN_WHEEL_SPEED_RL] = { "WheelSpeedRL", CONFIG_Q_SPEED, 0.0, 100.0, true },
-	[CONFIG_IN_WHEEL_SPEED_RR] = { "WheelSpeedRR", CONFIG_Q_SPEED, 0.0, 100.0, true },
-	[CONFIG_IN_YAW_RATE] = { "YawRate", CONFIG_Q_RATE, -2.5, 2.5, true },
-	[CONFIG_IN_AX] = { "AccelX", CONFIG_Q_ACCEL, -20.0, 20.0, true },
-	[CONFIG_IN_AY] = { "AccelY", CONFIG_Q_ACCEL, -20.0, 20.0, true },
-	[CONFIG_IN_BRAKE_PRESSURE] = { "BrakePressure", CONFIG_Q_PRESSURE, -10.0e5, 350.0e5, false },
+static const struct input_info input_info[CONFIG_SENSOR_X_MAX] = {
+	[CONFIG_SENSOR_STEERING_WHEEL_ANGLE] = { "SteeringWheelAngle", CONFIG_Q_ANGLE, -1000.0 * DEG, 1000.0 * DEG, true },
+	[CONFIG_SENSOR_WHEEL_SPEED_FL] = { "WheelSpeedFL", CONFIG_Q_SPEED, 0.0, 100.0, true },
+	[CONFIG_SENSOR_WHEEL_SPEED_FR] = { "WheelSpeedFR", CONFIG_Q_SPEED, 0.0, 100.0, true },
+	[CONFIG_SENSOR_WHEEL_SPEED_RL] = { "WheelSpeedRL", CONFIG_Q_SPEED, 0.0, 100.0, true },
+	[CONFIG_SENSOR_WHEEL_SPEED_RR] = { "WheelSpeedRR", CONFIG_Q_SPEED, 0.0, 100.0, true },
+	[CONFIG_SENSOR_YAW_RATE] = { "YawRate", CONFIG_Q_RATE, -2.5, 2.5, true },
+	[CONFIG_SENSOR_AX] = { "AccelX", CONFIG_Q_ACCEL, -20.0, 20.0, true },
+	[CONFIG_SENSOR_AY] = { "AccelY", CONFIG_Q_ACCEL, -20.0, 20.0, true },
+	[CONFIG_SENSOR_BRAKE_PRESSURE] = { "BrakePressure", CONFIG_Q_PRESSURE, -10.0e5, 350.0e5, false },
 };
 
 struct estimate_info {
@@ -48,14 +48,14 @@ static const struct estimate_info estimate_info[CONFIG_EST_X_MAX] = {
 	[CONFIG_EST_MU] = { "Mu", CONFIG_Q_NONE },
 	[CONFIG_EST_MU_SD] = { "MuSD", CONFIG_Q_NONE },
 	[CONFIG_EST_NIS] = { "NIS", CONFIG_Q_NONE },
-	[CONFIG_EST_FY_11] = { "Fy11", CONFIG_Q_FORCE },
-	[CONFIG_EST_FY_12] = { "Fy12", CONFIG_Q_FORCE },
-	[CONFIG_EST_FY_21] = { "Fy21", CONFIG_Q_FORCE },
-	[CONFIG_EST_FY_22] = { "Fy22", CONFIG_Q_FORCE },
-	[CONFIG_EST_FY_SD_11] = { "FySD11", CONFIG_Q_FORCE },
-	[CONFIG_EST_FY_SD_12] = { "FySD12", CONFIG_Q_FORCE },
-	[CONFIG_EST_FY_SD_21] = { "FySD21", CONFIG_Q_FORCE },
-	[CONFIG_EST_FY_SD_22] = { "FySD22", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_FL] = { "Fy11", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_FR] = { "Fy12", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_RL] = { "Fy21", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_RR] = { "Fy22", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_SD_FL] = { "FySD11", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_SD_FR] = { "FySD12", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_SD_RL] = { "FySD21", CONFIG_Q_FORCE },
+	[CONFIG_EST_FY_SD_RR] = { "FySD22", CONFIG_Q_FORCE },
 	[CONFIG_EST_VG] = { "Vg", CONFIG_Q_SPEED },
 	[CONFIG_EST_YAW_RATE] = { "YawRate", CONFIG_Q_RATE },
 	[CONFIG_EST_MU_USED] = { "MuUsed", CONFIG_Q_NONE },
@@ -81,9 +81,9 @@ static const struct estimate_info estimate_info[CONFIG_EST_X_MAX] = {
 	[CONFIG_EST_INCONSISTENT] = { "ModelInconsistent", CONFIG_Q_NONE },
 };
 
-const char *config_input_name(enum config_input in)
+const char *config_sensor_name(enum config_sensor in)
 {
-	return in >= 0 && in < CONFIG_IN_X_MAX ? input_info[in].name : "(invalid)";
+	return in >= 0 && in < CONFIG_SENSOR_X_MAX ? input_info[in].name : "(invalid)";
 }
 
 const char *config_estimate_name(enum config_estimate e)
@@ -91,9 +91,9 @@ const char *config_estimate_name(enum config_estimate e)
 	return e >= 0 && e < CONFIG_EST_X_MAX ? estimate_info[e].key : "(invalid)";
 }
 
-enum config_quantity config_input_quantity(enum config_input in)
+enum config_quantity config_sensor_quantity(enum config_sensor in)
 {
-	return in >= 0 && in < CONFIG_IN_X_MAX ? input_info[in].q : CONFIG_Q_INVALID;
+	return in >= 0 && in < CONFIG_SENSOR_X_MAX ? input_info[in].q : CONFIG_Q_INVALID;
 }
 
 enum config_quantity config_estimate_quantity(enum config_estimate e)
@@ -101,7 +101,7 @@ enum config_quantity config_estimate_quantity(enum config_estimate e)
 	return e >= 0 && e < CONFIG_EST_X_MAX ? estimate_info[e].q : CONFIG_Q_INVALID;
 }
 
-void config_channel_defaults(struct config_channel *ch, enum config_input in)
+void config_channel_defaults(struct config_channel *ch, enum config_sensor in)
 {
 	memset(ch, 0, sizeof(*ch));
 	ch->sign_negative = 1;
@@ -344,7 +344,7 @@ static int channel_names(struct reader *r, const char *sec, struct config_channe
 }
 
 /* Unit= or Scale=/Offset=, and Invert=. */
-static int channel_conversion(struct reader *r, const char *sec, enum config_input in,
+static int channel_conversion(struct reader *r, const char *sec, enum config_sensor in,
 			      struct config_channel *ch)
 {
 	const struct ini_entry *eu, *es, *eo;
@@ -415,7 +415,7 @@ static int channel_range(struct reader *r, const char *sec, struct config_channe
 	return 0;
 }
 
-int config_read_channel(struct reader *r, enum config_input in)
+int config_read_channel(struct reader *r, enum config_sensor in)
 {
 	struct config_channel *ch = &r->c->channels[in];
 	const char *sec = input_info[in].name;

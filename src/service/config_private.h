@@ -55,9 +55,9 @@ int config_parse_int_list(struct reader *r, const struct ini_entry *e, bool sign
 
 /* --- config_can.c: the CAN mapping sections ----------------------------------------- */
 
-void config_channel_defaults(struct config_channel *ch, enum config_input in);
+void config_channel_defaults(struct config_channel *ch, enum config_sensor in);
 int config_read_message(struct reader *r, const struct ini_section *s, struct config_message *m);
-int config_read_channel(struct reader *r, enum config_input in);
+int config_read_channel(struct reader *r, enum config_sensor in);
 int config_read_output(struct reader *r, const struct ini_section *s, struct config_output *o);
 
 /* --- config_vehicle.c: the parameter tables ------------------------------------------ */

@@ -45,8 +45,8 @@ static const struct field vehicle_fields[] = {
 
 static const char *const state_key[OBS_ST_N] = {
 	[OBS_ST_VG] = "Vg", [OBS_ST_YAW_RATE] = "YawRate", [OBS_ST_BETA] = "Beta",
-	[OBS_ST_FY11] = "Fy11", [OBS_ST_FY12] = "Fy12", [OBS_ST_FY21] = "Fy21",
-	[OBS_ST_FY22] = "Fy22", [OBS_ST_MU] = "Mu", [OBS_ST_C_FRONT] = "StiffnessFront",
+	[OBS_ST_FY_FL] = "Fy11", [OBS_ST_FY_FR] = "Fy12", [OBS_ST_FY_RL] = "Fy21",
+	[OBS_ST_FY_RR] = "Fy22", [OBS_ST_MU] = "Mu", [OBS_ST_C_FRONT] = "StiffnessFront",
 	[OBS_ST_C_REAR] = "StiffnessRear", [OBS_ST_AY_GAIN] = "AyGain",
 };
 static const char *const zero_key[OBS_ZERO_N] = {
@@ -373,9 +373,9 @@ static uint64_t fnv1a(uint64_t h, const char *s)
 void config_fingerprint(const struct gripd_config *c, char ret[CONFIG_FINGERPRINT_MAX])
 {
 	/* The inputs whose zero, scale or sign the observer learns. */
-	static const enum config_input learned_inputs[] = {
-		CONFIG_IN_STEERING_WHEEL_ANGLE, CONFIG_IN_WHEEL_SPEED_FL, CONFIG_IN_WHEEL_SPEED_FR,
-		CONFIG_IN_WHEEL_SPEED_RL, CONFIG_IN_WHEEL_SPEED_RR, CONFIG_IN_YAW_RATE, CONFIG_IN_AY,
+	static const enum config_sensor learned_inputs[] = {
+		CONFIG_SENSOR_STEERING_WHEEL_ANGLE, CONFIG_SENSOR_WHEEL_SPEED_FL, CONFIG_SENSOR_WHEEL_SPEED_FR,
+		CONFIG_SENSOR_WHEEL_SPEED_RL, CONFIG_SENSOR_WHEEL_SPEED_RR, CONFIG_SENSOR_YAW_RATE, CONFIG_SENSOR_AY,
 	};
 	uint64_t h = 0xcbf29ce484222325ull;
 	char item[4 * CONFIG_NAME_MAX + 128];
@@ -406,7 +406,7 @@ void config_fingerprint(const struct gripd_config *c, char ret[CONFIG_FINGERPRIN
 		const struct config_channel *ch = &c->channels[learned_inputs[i]];
 
 		snprintf(item, sizeof(item), "%s=%d %s %s %s %s %u %.9g %.9g %d\n",
-			 config_input_name(learned_inputs[i]), ch->mapped ? 1 : 0, ch->message,
+			 config_sensor_name(learned_inputs[i]), ch->mapped ? 1 : 0, ch->message,
 			 ch->signal, ch->add_signal, ch->sign_signal, (unsigned)ch->sign_negative,
 			 ch->scale, ch->offset, ch->invert ? 1 : 0);
 		h = fnv1a(h, item);

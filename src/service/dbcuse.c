@@ -96,9 +96,9 @@ static int check_inputs(const struct service *s, const struct gripd_config *c, c
 		if (m && (k = check_message(&u, m, err)) < 0)
 			return k;
 	}
-	for (i = 0; i < CONFIG_IN_X_MAX; i++) {
+	for (i = 0; i < CONFIG_SENSOR_X_MAX; i++) {
 		const struct config_channel *cc = &c->channels[i];
-		const struct inputs_channel *ch = &s->channels[i];
+		const struct sensor_channel *ch = &s->channels[i];
 		const struct {
 			const struct dbc_signal *sig;
 			const struct config_where *at;
@@ -169,8 +169,8 @@ static unsigned receiver_flaws(const struct service *s, const struct gripd_confi
 
 	*ret_first = NULL;
 	if (!output) {
-		for (i = 0; i < CONFIG_IN_X_MAX; i++) {
-			const struct inputs_channel *ch = &s->channels[i];
+		for (i = 0; i < CONFIG_SENSOR_X_MAX; i++) {
+			const struct sensor_channel *ch = &s->channels[i];
 			const struct dbc_signal *sigs[4] = { ch->sig, ch->add, ch->sign, ch->qual };
 			size_t j;
 

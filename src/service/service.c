@@ -13,9 +13,9 @@
 #include "gripd/e2e.h"
 
 /* The inputs without which no estimate is trusted (all but brake pressure). */
-static bool input_required(enum config_input in)
+static bool input_required(enum config_sensor in)
 {
-	return in != CONFIG_IN_BRAKE_PRESSURE;
+	return in != CONFIG_SENSOR_BRAKE_PRESSURE;
 }
 
 static const struct dbc_message *find_message(const struct dbc *db, const char *name)
@@ -68,7 +68,7 @@ static int init_channels(struct service *s, const struct gripd_config *c, const 
 {
 	int i, j, k;
 
-	for (i = 0; i < CONFIG_IN_X_MAX; i++) {
+	for (i = 0; i < CONFIG_SENSOR_X_MAX; i++) {
 		const struct config_channel *cc = &c->channels[i];
 		const struct dbc_message *dm;
 		struct service_msg *m;
@@ -83,7 +83,7 @@ static int init_channels(struct service *s, const struct gripd_config *c, const 
 			return config_error_at(c, &cc->message_where, err,
 					       "no [Message %s] section", cc->message);
 		dm = find_message(db, cc->message);
-		k = inputs_init(&s->channels[i], c, (enum config_input)i, db,
+		k = sensor_init(&s->channels[i], c, (enum config_sensor)i, db,
 				(uint32_t)(dm - db->messages), err);
 		if (k < 0)
 			return k;
@@ -130,10 +130,10 @@ static int estimate_state(int e)
 	switch (e) {
 	case CONFIG_EST_BETA: return OBS_ST_BETA;
 	case CONFIG_EST_MU: return OBS_ST_MU;
-	case CONFIG_EST_FY_11: return OBS_ST_FY11;
-	case CONFIG_EST_FY_12: return OBS_ST_FY12;
-	case CONFIG_EST_FY_21: return OBS_ST_FY21;
-	case CONFIG_EST_FY_22: return OBS_ST_FY22;
+	case CONFIG_EST_FY_FL: return OBS_ST_FY_FL;
+	case CONFIG_EST_FY_FR: return OBS_ST_FY_FR;
+	case CONFIG_EST_FY_RL: return OBS_ST_FY_RL;
+	case CONFIG_EST_FY_RR: return OBS_ST_FY_RR;
 	case CONFIG_EST_VG: return OBS_ST_VG;
 	case CONFIG_EST_YAW_RATE: return OBS_ST_YAW_RATE;
 	case CONFIG_EST_C_FRONT: return OBS_ST_C_FRONT;
@@ -208,7 +208,7 @@ static int check_range(const struct service *s, const struct gripd_config *c,
 	} else {
 		snprintf(what, sizeof(what), "%g..%g%s%s, the filter's range%s", need[0], need[1],
 			 unit[0] ? " " : "", unit,
-			 e >= CONFIG_EST_FY_11 && e <= CONFIG_EST_FY_22 ?
+			 e >= CONFIG_EST_FY_FL && e <= CONFIG_EST_FY_RR ?
 				 " from the wheel's static load ([Vehicle])" : "");
 		keys = NULL;
 	}
@@ -412,7 +412,7 @@ static void poll_all(struct service *s, int64_t t_us)
 
 		if (!supervise_poll(&m->sup, t_us))
 			for (j = 0; j < m->n_channels; j++)
-				inputs_interrupt(&s->channels[m->channels[j]]);
+				sensor_interrupt(&s->channels[m->channels[j]]);
 	}
 }
 
@@ -437,19 +437,19 @@ static struct health assess(const struct service *s, int64_t t_us)
 	struct health h = { true, true, false };
 	int i;
 
-	for (i = 0; i < CONFIG_IN_X_MAX; i++) {
-		const struct inputs_channel *ch = &s->channels[i];
+	for (i = 0; i < CONFIG_SENSOR_X_MAX; i++) {
+		const struct sensor_channel *ch = &s->channels[i];
 		int mi = s->msg_of_channel[i];
 		bool usable, fresh;
 
 		if (mi < 0)
 			continue;
-		usable = inputs_usable(ch, t_us, channel_timeout(s, i));
-		fresh = usable && inputs_fresh(ch, t_us, channel_timeout(s, i), channel_recovery(s, i)) &&
+		usable = sensor_usable(ch, t_us, channel_timeout(s, i));
+		fresh = usable && sensor_fresh(ch, t_us, channel_timeout(s, i), channel_recovery(s, i)) &&
 			supervise_healthy(&s->msgs[mi].sup, t_us);
 		if (!fresh)
 			h.degraded = true;
-		if (input_required((enum config_input)i)) {
+		if (input_required((enum config_sensor)i)) {
 			h.required_usable = h.required_usable && usable;
 			h.required_fresh = h.required_fresh && fresh;
 		}
@@ -466,14 +466,14 @@ static double estimate_si(const struct observer_output *est, const struct observ
 	case CONFIG_EST_MU: return (double)est->mu;
 	case CONFIG_EST_MU_SD: return (double)est->mu_sd;
 	case CONFIG_EST_NIS: return (double)est->nis;
-	case CONFIG_EST_FY_11: return (double)est->fy_n[VEHICLE_WHEEL_11];
-	case CONFIG_EST_FY_12: return (double)est->fy_n[VEHICLE_WHEEL_12];
-	case CONFIG_EST_FY_21: return (double)est->fy_n[VEHICLE_WHEEL_21];
-	case CONFIG_EST_FY_22: return (double)est->fy_n[VEHICLE_WHEEL_22];
-	case CONFIG_EST_FY_SD_11: return (double)est->fy_sd_n[VEHICLE_WHEEL_11];
-	case CONFIG_EST_FY_SD_12: return (double)est->fy_sd_n[VEHICLE_WHEEL_12];
-	case CONFIG_EST_FY_SD_21: return (double)est->fy_sd_n[VEHICLE_WHEEL_21];
-	case CONFIG_EST_FY_SD_22: return (double)est->fy_sd_n[VEHICLE_WHEEL_22];
+	case CONFIG_EST_FY_FL: return (double)est->fy_n[VEHICLE_WHEEL_FL];
+	case CONFIG_EST_FY_FR: return (double)est->fy_n[VEHICLE_WHEEL_FR];
+	case CONFIG_EST_FY_RL: return (double)est->fy_n[VEHICLE_WHEEL_RL];
+	case CONFIG_EST_FY_RR: return (double)est->fy_n[VEHICLE_WHEEL_RR];
+	case CONFIG_EST_FY_SD_FL: return (double)est->fy_sd_n[VEHICLE_WHEEL_FL];
+	case CONFIG_EST_FY_SD_FR: return (double)est->fy_sd_n[VEHICLE_WHEEL_FR];
+	case CONFIG_EST_FY_SD_RL: return (double)est->fy_sd_n[VEHICLE_WHEEL_RL];
+	case CONFIG_EST_FY_SD_RR: return (double)est->fy_sd_n[VEHICLE_WHEEL_RR];
 	case CONFIG_EST_VG: return (double)est->vg_mps;
 	case CONFIG_EST_YAW_RATE: return (double)est->yaw_rate_rps;
 	case CONFIG_EST_MU_USED: return (double)est->mu_used;
@@ -574,43 +574,43 @@ static bool output_finite(const struct observer_output *o)
 }
 
 static void fill_input(const struct service *s, int64_t t_us, int64_t dt_us,
-		       struct observer_input *in)
+		       struct observer_sample *in)
 {
 	static const int wheel_of[VEHICLE_WHEEL_N] = {
-		[VEHICLE_WHEEL_11] = CONFIG_IN_WHEEL_SPEED_FL,
-		[VEHICLE_WHEEL_12] = CONFIG_IN_WHEEL_SPEED_FR,
-		[VEHICLE_WHEEL_21] = CONFIG_IN_WHEEL_SPEED_RL,
-		[VEHICLE_WHEEL_22] = CONFIG_IN_WHEEL_SPEED_RR,
+		[VEHICLE_WHEEL_FL] = CONFIG_SENSOR_WHEEL_SPEED_FL,
+		[VEHICLE_WHEEL_FR] = CONFIG_SENSOR_WHEEL_SPEED_FR,
+		[VEHICLE_WHEEL_RL] = CONFIG_SENSOR_WHEEL_SPEED_RL,
+		[VEHICLE_WHEEL_RR] = CONFIG_SENSOR_WHEEL_SPEED_RR,
 	};
 	int w;
 
 #define CH_VALUE(in) ((gd_real)s->channels[(in)].value)
 #define CH_OK(in)                                                                            \
 	((uint8_t)(s->msg_of_channel[(in)] >= 0 &&                                           \
-		   inputs_usable(&s->channels[(in)], t_us, channel_timeout(s, (in)))))
+		   sensor_usable(&s->channels[(in)], t_us, channel_timeout(s, (in)))))
 	memset(in, 0, sizeof(*in));
 	in->dt_s = (gd_real)((double)dt_us * 1e-6);
-	in->steer_wheel_rad = CH_VALUE(CONFIG_IN_STEERING_WHEEL_ANGLE);
-	in->steer_valid = CH_OK(CONFIG_IN_STEERING_WHEEL_ANGLE);
+	in->steer_wheel_rad = CH_VALUE(CONFIG_SENSOR_STEERING_WHEEL_ANGLE);
+	in->steer_valid = CH_OK(CONFIG_SENSOR_STEERING_WHEEL_ANGLE);
 	for (w = 0; w < VEHICLE_WHEEL_N; w++) {
 		in->wheel_mps[w] = CH_VALUE(wheel_of[w]);
 		in->wheel_valid[w] = CH_OK(wheel_of[w]);
 	}
-	in->yaw_rate_rps = CH_VALUE(CONFIG_IN_YAW_RATE);
+	in->yaw_rate_rps = CH_VALUE(CONFIG_SENSOR_YAW_RATE);
 	/* The measurements are used only when their latest sample was good (a
 	 * held value would be fused twice); the model inputs may be held. */
-	in->yaw_rate_valid = CH_OK(CONFIG_IN_YAW_RATE) && s->channels[CONFIG_IN_YAW_RATE].good_run > 0;
-	in->ax_mps2 = CH_VALUE(CONFIG_IN_AX);
-	in->ax_valid = CH_OK(CONFIG_IN_AX);
-	in->ay_mps2 = CH_VALUE(CONFIG_IN_AY);
-	in->ay_valid = CH_OK(CONFIG_IN_AY) && s->channels[CONFIG_IN_AY].good_run > 0;
+	in->yaw_rate_valid = CH_OK(CONFIG_SENSOR_YAW_RATE) && s->channels[CONFIG_SENSOR_YAW_RATE].good_run > 0;
+	in->ax_mps2 = CH_VALUE(CONFIG_SENSOR_AX);
+	in->ax_valid = CH_OK(CONFIG_SENSOR_AX);
+	in->ay_mps2 = CH_VALUE(CONFIG_SENSOR_AY);
+	in->ay_valid = CH_OK(CONFIG_SENSOR_AY) && s->channels[CONFIG_SENSOR_AY].good_run > 0;
 #undef CH_VALUE
 #undef CH_OK
 }
 
 /* The plausibility checks and the consistency monitor on this step's
  * inputs and estimate: their status bits (each of which clears VALID). */
-static uint32_t monitors_step(struct service *s, const struct observer_input *in,
+static uint32_t monitors_step(struct service *s, const struct observer_sample *in,
 			      const struct observer_output *est, bool est_ok, int64_t t_us)
 {
 	static const uint32_t bit[PLAUS_X_MAX] = {
@@ -663,7 +663,7 @@ static uint32_t monitors_step(struct service *s, const struct observer_input *in
 static void step(struct service *s, int64_t t_us, struct service_out *ret)
 {
 	struct health h = assess(s, t_us);
-	struct observer_input in;
+	struct observer_sample in;
 	struct observer_output est;
 	uint32_t status = 0, monitors;
 	int64_t dt_us;
@@ -753,7 +753,7 @@ static void on_bus_off(struct service *s)
 	for (i = 0; i < s->n_msgs; i++) {
 		supervise_interrupt(&s->msgs[i].sup);
 		for (j = 0; j < s->msgs[i].n_channels; j++)
-			inputs_interrupt(&s->channels[s->msgs[i].channels[j]]);
+			sensor_interrupt(&s->channels[s->msgs[i].channels[j]]);
 	}
 }
 
@@ -776,7 +776,7 @@ static void clock_advance(struct service *s, int64_t t_us, bool frame)
 	for (i = 0; i < s->n_msgs; i++) {
 		supervise_clock_back(&s->msgs[i].sup);
 		for (j = 0; j < s->msgs[i].n_channels; j++)
-			inputs_interrupt(&s->channels[s->msgs[i].channels[j]]);
+			sensor_interrupt(&s->channels[s->msgs[i].channels[j]]);
 	}
 	s->next_heartbeat_us = INT64_MAX;
 	s->last_step_us = t_us - 1; /* a trigger frame at t_us is not "back in time" */
@@ -813,13 +813,13 @@ int service_on_frame(struct service *s, const struct canframe *f, int64_t t_us,
 		res.n_channels = m->n_channels;
 		res.verdict = supervise_frame(&m->sup, f, t_us);
 		for (j = 0; j < m->n_channels; j++) {
-			struct inputs_channel *ch = &s->channels[m->channels[j]];
+			struct sensor_channel *ch = &s->channels[m->channels[j]];
 
 			if (res.verdict == SUPERVISE_OK) {
-				res.channel[j] = inputs_sample(ch, f->data, f->len, t_us);
+				res.channel[j] = sensor_sample(ch, f->data, f->len, t_us);
 			} else {
-				res.channel[j] = INPUTS_INVALID;
-				inputs_interrupt(ch);
+				res.channel[j] = SENSOR_INVALID;
+				sensor_interrupt(ch);
 			}
 		}
 		if (res.verdict == SUPERVISE_OK && m->trigger)
@@ -942,12 +942,12 @@ int service_format_counters(const struct service *s, char *buf, size_t size)
 		append(size, &pos, supervise_counters_format(&s->msgs[i].sup.n, buf + pos, size - pos));
 		append(size, &pos, snprintf(buf + pos, size - pos, "\n"));
 	}
-	for (i = 0; i < CONFIG_IN_X_MAX; i++) {
+	for (i = 0; i < CONFIG_SENSOR_X_MAX; i++) {
 		if (s->msg_of_channel[i] < 0)
 			continue;
 		append(size, &pos, snprintf(buf + pos, size - pos, "input %s: ",
-						 config_input_name((enum config_input)i)));
-		append(size, &pos, inputs_counters_format(&s->channels[i].n, buf + pos, size - pos));
+						 config_sensor_name((enum config_sensor)i)));
+		append(size, &pos, sensor_counters_format(&s->channels[i].n, buf + pos, size - pos));
 		append(size, &pos, snprintf(buf + pos, size - pos, "\n"));
 	}
 	append(size, &pos,

@@ -69,18 +69,18 @@ static bool same_conversion(double scale_a, double offset_a, double scale_b, dou
 }
 
 /* One input: ch's conversion, or -EINVAL with *err. */
-static int check_one(struct inputs_channel *ch, const struct gripd_config *c, enum config_input in,
+static int check_one(struct sensor_channel *ch, const struct gripd_config *c, enum config_sensor in,
 		     struct diag *err)
 {
 	const struct config_channel *cc = &c->channels[in];
-	enum config_quantity want = config_input_quantity(in), q = CONFIG_Q_INVALID, qa;
+	enum config_quantity want = config_sensor_quantity(in), q = CONFIG_Q_INVALID, qa;
 	const char *unit = dbc_text(ch->db, ch->sig->unit);
 	double scale, offset, sa, oa;
 	bool given = cc->unit[0] || cc->scale_set;
 	int k = units_of_dbc(unit, &q, &scale, &offset);
 
 	if (c->unit_check_skipped) {
-		/* Unit= or Scale= as given (inputs_init copied them), else the
+		/* Unit= or Scale= as given (sensor_init copied them), else the
 		 * DBC's unit if it fits, else SI: what gripd did before it checked */
 		if (!given && k == 0 && q == want) {
 			ch->scale = scale;
@@ -92,7 +92,7 @@ static int check_one(struct inputs_channel *ch, const struct gripd_config *c, en
 		return config_error_at(c, &cc->signal_where, err,
 				       "the input DBC gives signal %s (%.160s:%u) the unit '%s', %s; [%s] is %s",
 				       ch->sig->name, c->dbc_input, (unsigned)ch->sig->line, unit, quantity_names[q],
-				       config_input_name(in), quantity_names[want]);
+				       config_sensor_name(in), quantity_names[want]);
 	if (k == 0 && cc->unit[0] && !same_conversion(cc->scale, cc->offset, scale, offset))
 		return config_error_at(c, &cc->unit_where, err,
 				       "Unit=%s, but the input DBC gives signal %s (%.160s:%u) the unit '%s': "
@@ -127,15 +127,15 @@ static int check_one(struct inputs_channel *ch, const struct gripd_config *c, en
 	return 0;
 }
 
-int units_check_inputs(struct inputs_channel ch[CONFIG_IN_X_MAX], const struct gripd_config *c,
+int units_check_inputs(struct sensor_channel ch[CONFIG_SENSOR_X_MAX], const struct gripd_config *c,
 		       struct diag *err)
 {
 	int in, k;
 
-	for (in = 0; in < CONFIG_IN_X_MAX; in++) {
+	for (in = 0; in < CONFIG_SENSOR_X_MAX; in++) {
 		if (!c->channels[in].mapped || !ch[in].sig)
 			continue;
-		k = check_one(&ch[in], c, (enum config_input)in, err);
+		k = check_one(&ch[in], c, (enum config_sensor)in, err);
 		if (k < 0)
 			return k;
 	}

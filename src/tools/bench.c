@@ -27,7 +27,7 @@
 #define STR(x) STR_(x)
 #define STEPS_RANGE "expected a number of steps, 0 to " STR(MAX_STEPS)
 
-static struct observer_input inputs[N_INPUTS];
+static struct observer_sample inputs[N_INPUTS];
 static double times_ns[MAX_STEPS];
 
 static void make_inputs(void)

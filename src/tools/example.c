@@ -147,7 +147,7 @@ int main(int argc, char **argv)
 	for (k = 0; k < steps; k++) {
 		double t = (k + 1) * DT;
 		const double *fy = car.truth.out.fy_n;
-		struct observer_input in;
+		struct observer_sample in;
 
 		sim_openloop_step(&car, sim_openloop_chicane_delta(&tp, k * DT, amp), mu, DT);
 		sim_openloop_sense(&car, DT, &in);

@@ -180,30 +180,30 @@ static void test_base_and_defaults(void **state)
 	assert_true(c.messages[2].timeout_us == 45000);
 
 	/* channels: units, defaults, explicit scale */
-	ch = &c.channels[CONFIG_IN_STEERING_WHEEL_ANGLE];
+	ch = &c.channels[CONFIG_SENSOR_STEERING_WHEEL_ANGLE];
 	assert_true(ch->mapped);
 	assert_string_equal(ch->message, "ESP_STEERING");
 	assert_near(ch->scale, M_PI / 180.0, 1e-15);
 	assert_int_equal(ch->sign_negative, 1);
 	assert_true(ch->qualifier_bad == 1);
 	assert_near(ch->min, -1000.0 * M_PI / 180.0, 1e-12);
-	ch = &c.channels[CONFIG_IN_WHEEL_SPEED_FL];
+	ch = &c.channels[CONFIG_SENSOR_WHEEL_SPEED_FL];
 	assert_near(ch->scale, 1.0 / 3.6, 1e-15);
 	assert_int_equal(ch->n_na, 1);
 	assert_true(ch->na_raw[0] == 8191);
 	assert_near(ch->min, 0.0, 0.0);
 	assert_near(ch->max, 100.0, 0.0);
-	ch = &c.channels[CONFIG_IN_YAW_RATE];
+	ch = &c.channels[CONFIG_SENSOR_YAW_RATE];
 	assert_true(ch->na_raw[0] == -32768);
 	assert_string_equal(ch->qualifier, "ESP_DYN_QBIT_YAW");
-	ch = &c.channels[CONFIG_IN_AX];
+	ch = &c.channels[CONFIG_SENSOR_AX];
 	assert_near(ch->scale, 1.0, 0.0); /* no Unit=: already SI */
 	assert_false(ch->invert);
-	ch = &c.channels[CONFIG_IN_AY];
+	ch = &c.channels[CONFIG_SENSOR_AY];
 	assert_near(ch->scale, 2.0, 0.0);
 	assert_near(ch->offset, 0.5, 0.0);
 	assert_true(ch->invert);
-	assert_false(c.channels[CONFIG_IN_BRAKE_PRESSURE].mapped);
+	assert_false(c.channels[CONFIG_SENSOR_BRAKE_PRESSURE].mapped);
 
 	/* outputs: profile 2 by default, data ID left to the DBC */
 	assert_string_equal(c.outputs[0].name, "GRIPD_SIDESLIP");
@@ -235,17 +235,17 @@ static void test_sign_magnitude_and_lists(void **state)
 
 	(void)state;
 	assert_int_equal(load_text(t, &c, &err), 0);
-	assert_string_equal(c.channels[CONFIG_IN_YAW_RATE].sign_signal, "ESP_DYN_QBIT_AX");
-	assert_int_equal(c.channels[CONFIG_IN_YAW_RATE].sign_negative, 0);
-	assert_true(c.channels[CONFIG_IN_YAW_RATE].qualifier_bad == 0);
-	assert_string_equal(c.channels[CONFIG_IN_YAW_RATE].add_signal, "ESP_DYN_AY");
-	assert_int_equal(c.channels[CONFIG_IN_YAW_RATE].n_na, 3);
-	assert_true(c.channels[CONFIG_IN_YAW_RATE].na_raw[0] == 16383);
-	assert_true(c.channels[CONFIG_IN_YAW_RATE].na_raw[1] == 0x3FFE);
-	assert_true(c.channels[CONFIG_IN_YAW_RATE].na_raw[2] == -1);
-	assert_near(c.channels[CONFIG_IN_YAW_RATE].min, -1.5, 0.0);
-	assert_near(c.channels[CONFIG_IN_YAW_RATE].max, 1.25, 0.0);
-	assert_int_equal(c.channels[CONFIG_IN_YAW_RATE].sign_where.line, line_of(t, "SignSignal="));
+	assert_string_equal(c.channels[CONFIG_SENSOR_YAW_RATE].sign_signal, "ESP_DYN_QBIT_AX");
+	assert_int_equal(c.channels[CONFIG_SENSOR_YAW_RATE].sign_negative, 0);
+	assert_true(c.channels[CONFIG_SENSOR_YAW_RATE].qualifier_bad == 0);
+	assert_string_equal(c.channels[CONFIG_SENSOR_YAW_RATE].add_signal, "ESP_DYN_AY");
+	assert_int_equal(c.channels[CONFIG_SENSOR_YAW_RATE].n_na, 3);
+	assert_true(c.channels[CONFIG_SENSOR_YAW_RATE].na_raw[0] == 16383);
+	assert_true(c.channels[CONFIG_SENSOR_YAW_RATE].na_raw[1] == 0x3FFE);
+	assert_true(c.channels[CONFIG_SENSOR_YAW_RATE].na_raw[2] == -1);
+	assert_near(c.channels[CONFIG_SENSOR_YAW_RATE].min, -1.5, 0.0);
+	assert_near(c.channels[CONFIG_SENSOR_YAW_RATE].max, 1.25, 0.0);
+	assert_int_equal(c.channels[CONFIG_SENSOR_YAW_RATE].sign_where.line, line_of(t, "SignSignal="));
 	free(t);
 }
 
@@ -454,10 +454,10 @@ static void test_units(void **state)
 	assert_int_equal(config_unit(CONFIG_Q_SPEED, "g", &s, &o), -EINVAL);
 	assert_int_equal(config_unit(CONFIG_Q_ANGLE, "grad", &s, &o), -EINVAL);
 	assert_int_equal(config_unit(CONFIG_Q_SPEED, "KM/H", &s, &o), -EINVAL);
-	assert_int_equal(config_input_quantity(CONFIG_IN_YAW_RATE), CONFIG_Q_RATE);
-	assert_int_equal(config_input_quantity(CONFIG_IN_AY), CONFIG_Q_ACCEL);
-	assert_int_equal(config_estimate_quantity(CONFIG_EST_FY_SD_21), CONFIG_Q_FORCE);
-	assert_string_equal(config_input_name(CONFIG_IN_WHEEL_SPEED_RR), "WheelSpeedRR");
+	assert_int_equal(config_sensor_quantity(CONFIG_SENSOR_YAW_RATE), CONFIG_Q_RATE);
+	assert_int_equal(config_sensor_quantity(CONFIG_SENSOR_AY), CONFIG_Q_ACCEL);
+	assert_int_equal(config_estimate_quantity(CONFIG_EST_FY_SD_RL), CONFIG_Q_FORCE);
+	assert_string_equal(config_sensor_name(CONFIG_SENSOR_WHEEL_SPEED_RR), "WheelSpeedRR");
 	assert_string_equal(config_estimate_name(CONFIG_EST_MU_OBSERVABLE), "MuObservable");
 	/* every estimate has its own [Output] key */
 	{
@@ -710,10 +710,10 @@ static void test_override_and_files(void **state)
 		assert_string_equal(c.outputs[4].signal[CONFIG_EST_AY_GAIN], "GRIPD_LRN_AY_GAIN");
 	}
 	/* The RAV4's sign choices survive loading. */
-	assert_true(c.channels[CONFIG_IN_AY].invert);
-	assert_true(c.channels[CONFIG_IN_AX].invert);
-	assert_false(c.channels[CONFIG_IN_YAW_RATE].invert);
-	assert_string_equal(c.channels[CONFIG_IN_STEERING_WHEEL_ANGLE].add_signal, "STEER_FRACTION");
+	assert_true(c.channels[CONFIG_SENSOR_AY].invert);
+	assert_true(c.channels[CONFIG_SENSOR_AX].invert);
+	assert_false(c.channels[CONFIG_SENSOR_YAW_RATE].invert);
+	assert_string_equal(c.channels[CONFIG_SENSOR_STEERING_WHEEL_ANGLE].add_signal, "STEER_FRACTION");
 	assert_int_equal(config_find_message(&c, "KINEMATICS")->e2e, E2E_PROFILE_TOYOTA);
 
 	/* A file that does not exist: errno and the name. */

@@ -86,7 +86,7 @@ static void run_chicane(double mu_true, double sw_amp, double seconds, struct ru
 	sim_openloop_init(&ts, &tp, &sp, 60.0 / 3.6, seed);
 	for (k = 0; k < steps; k++) {
 		double t = k * DT, delta = sim_openloop_chicane_delta(&tp, t, sw_amp), beta_t;
-		struct observer_input in;
+		struct observer_sample in;
 
 		sim_openloop_step(&ts, delta, mu_true, DT);
 		sim_openloop_sense(&ts, DT, &in);
@@ -200,7 +200,7 @@ static void drive_straight(struct observer *o, double v, double seconds, uint64_
 	sim_openloop_init(&ts, &tp, &sp, v, seed);
 	*ret_n_obs = 0;
 	for (k = 0; k < steps; k++) {
-		struct observer_input in;
+		struct observer_sample in;
 
 		sim_openloop_step(&ts, 0.0, 1.0, DT);
 		sim_openloop_sense(&ts, DT, &in);
@@ -263,7 +263,7 @@ static void test_low_speed_hold_and_resume(void **state)
 	sim_openloop_init(&ts, &tp, &sp, 1.5, test_seed());
 	/* 2 s crawling at 1.5 m/s with the wheel turned: held */
 	for (k = 0; k < 200; k++) {
-		struct observer_input in;
+		struct observer_sample in;
 
 		sim_openloop_step(&ts, 0.05, 1.0, DT);
 		sim_openloop_sense(&ts, DT, &in);
@@ -279,7 +279,7 @@ static void test_low_speed_hold_and_resume(void **state)
 	/* speed up to 15 m/s: resumes once, then runs and tracks the speed */
 	ts.v_set_mps = 15.0;
 	for (k = 0; k < 800; k++) {
-		struct observer_input in;
+		struct observer_sample in;
 
 		sim_openloop_step(&ts, 0.0, 1.0, DT);
 		sim_openloop_sense(&ts, DT, &in);
@@ -299,7 +299,7 @@ static void test_low_speed_hold_and_resume(void **state)
 	/* and back down: held again */
 	ts.v_set_mps = 0.0;
 	for (k = 0; k < 1500; k++) {
-		struct observer_input in;
+		struct observer_sample in;
 
 		sim_openloop_step(&ts, 0.0, 1.0, DT);
 		sim_openloop_sense(&ts, DT, &in);
@@ -326,7 +326,7 @@ static void test_nonfinite_inputs(void **state)
 	sim_openloop_init(&ts, &tp, &sp, 60.0 / 3.6, seed);
 	for (k = 0; k < 800; k++) {
 		double delta = sim_openloop_chicane_delta(&tp, k * DT, 2.0);
-		struct observer_input in;
+		struct observer_sample in;
 		gd_real b = bad[k % 3];
 		int rc;
 
@@ -394,7 +394,7 @@ static void slalom_step(struct observer *o, const struct sim_vehicle_params *tp,
 {
 	double t = k * DT, mu = t < 10.0 ? 1.0 : 0.4;
 	double sw = t > 1.0 ? 1.5 * sin(M_PI * (t - 1.0)) : 0.0, delta = sw / tp->steer_ratio;
-	struct observer_input in;
+	struct observer_sample in;
 
 	sim_openloop_step(ts, delta, mu, DT);
 	sim_openloop_sense(ts, DT, &in);
@@ -511,7 +511,7 @@ static void test_gap_restarts(void **state)
 	sim_openloop_default_params(&tp, &sp);
 	sim_openloop_init(&ts, &tp, &sp, 60.0 / 3.6, test_seed());
 	for (k = 0; k < 700; k++) {
-		struct observer_input in;
+		struct observer_sample in;
 		double delta = sim_openloop_chicane_delta(&tp, k * DT, 1.5);
 		int rc;
 
@@ -538,7 +538,7 @@ static void test_gap_restarts(void **state)
 static void test_refused_first_step_holds_prior(void **state)
 {
 	static struct observer o;
-	struct observer_input in;
+	struct observer_sample in;
 	struct observer_output e;
 	struct observer_tuning t;
 	int k, w;

@@ -71,14 +71,14 @@ static void sim_init_default(struct sim *s, double v0, uint64_t seed)
 
 /* The truth one step on (road-wheel angle delta, friction mu), its sensors
  * as the observer's input. */
-static void sim_truth(struct sim *s, double delta, double mu, struct observer_input *ret_in)
+static void sim_truth(struct sim *s, double delta, double mu, struct observer_sample *ret_in)
 {
 	sim_openloop_step(&s->ts, delta, mu, DT);
 	sim_openloop_sense(&s->ts, DT, ret_in);
 	s->t += DT;
 }
 
-static void sim_observe(struct sim *s, const struct observer_input *in)
+static void sim_observe(struct sim *s, const struct observer_sample *in)
 {
 	assert_int_equal(observer_step(&s->o, in, &s->e), 0);
 	assert_true(isfinite(s->e.mu) && isfinite(s->e.mu_sd) && isfinite(s->e.beta_rad) &&
@@ -87,7 +87,7 @@ static void sim_observe(struct sim *s, const struct observer_input *in)
 
 static void sim_step(struct sim *s, double delta, double mu)
 {
-	struct observer_input in;
+	struct observer_sample in;
 
 	sim_truth(s, delta, mu, &in);
 	sim_observe(s, &in);
@@ -297,7 +297,7 @@ static void test_yaw_zero_at_standstill(void **state)
 	s.ts.v_set_mps = 0.0;
 	observer_learned_get(&s.o, &l0);
 	for (int k = 0; k < 3000; k++) { /* 30 s standing */
-		struct observer_input in;
+		struct observer_sample in;
 
 		sim_truth(&s, 0.0, 1.0, &in);
 		for (int w = 0; w < 4; w++)
@@ -350,7 +350,7 @@ static void test_steer_glitch(void **state)
 		 * glitch (on a dry one a chicane leaves mu near its prior,
 		 * unobservable: docs/model.md, "Honest mu") */
 		const double delta = sim_openloop_chicane_delta(&a.tp, k * DT, 1.5);
-		struct observer_input ia, ib;
+		struct observer_sample ia, ib;
 
 		sim_truth(&a, delta, 0.5, &ia);
 		sim_truth(&b, delta, 0.5, &ib);
@@ -610,7 +610,7 @@ static void run_zeros(uint64_t seed, double sd_wheel, double bias_yaw, double *r
 	for (int k = 0; k < 25000; k++) {
 		const int seg = k < 1000 ? 0 : ((k - 1000) / 2000) % 4;
 		const double sw = seg == 1 ? 0.2 : seg == 3 ? -0.2 : 0.0;
-		struct observer_input in;
+		struct observer_sample in;
 
 		s.ts.v_set_mps = k < 1000 ? 0.0 : 60.0 / 3.6;
 		sim_truth(&s, sw / s.tp.steer_ratio, 1.0, &in);
@@ -691,7 +691,7 @@ static void test_learning_off(void **state)
 	observer_learned_get(&s.o, &l0);
 	for (int k = 0; k < 9000; k++) {
 		const double tt = k * DT;
-		struct observer_input in;
+		struct observer_sample in;
 		double delta = 0.0;
 
 		/* 10 s standing, 10 s driving off, 30 s of gentle slalom, 20 s of a

@@ -706,9 +706,9 @@ static void test_fingerprint(void **state)
 
 	(void)state;
 	config_defaults(&base);
-	base.channels[CONFIG_IN_YAW_RATE].mapped = true;
-	snprintf(base.channels[CONFIG_IN_YAW_RATE].message, CONFIG_NAME_MAX, "ESP_DYNAMICS");
-	snprintf(base.channels[CONFIG_IN_YAW_RATE].signal, CONFIG_NAME_MAX, "ESP_YAW_RATE");
+	base.channels[CONFIG_SENSOR_YAW_RATE].mapped = true;
+	snprintf(base.channels[CONFIG_SENSOR_YAW_RATE].message, CONFIG_NAME_MAX, "ESP_DYNAMICS");
+	snprintf(base.channels[CONFIG_SENSOR_YAW_RATE].signal, CONFIG_NAME_MAX, "ESP_YAW_RATE");
 	config_fingerprint(&base, f0);
 	assert_int_equal(strlen(f0), 16);
 	assert_int_equal(strspn(f0, "0123456789abcdef"), 16);
@@ -723,7 +723,7 @@ static void test_fingerprint(void **state)
 	c.state_save_interval_us = 1000000;
 	snprintf(c.state_file, sizeof(c.state_file), "/x");
 	snprintf(c.if_input, sizeof(c.if_input), "can1");
-	c.channels[CONFIG_IN_YAW_RATE].max = 1.0;
+	c.channels[CONFIG_SENSOR_YAW_RATE].max = 1.0;
 	config_fingerprint(&c, f1);
 	assert_string_equal(f0, f1);
 	/* A parameter as the float build holds it. */
@@ -748,15 +748,15 @@ static void test_fingerprint(void **state)
 	config_fingerprint(&c, f1);
 	assert_string_not_equal(f0, f1);
 	c = base;
-	c.channels[CONFIG_IN_YAW_RATE].invert = !c.channels[CONFIG_IN_YAW_RATE].invert;
+	c.channels[CONFIG_SENSOR_YAW_RATE].invert = !c.channels[CONFIG_SENSOR_YAW_RATE].invert;
 	config_fingerprint(&c, f1);
 	assert_string_not_equal(f0, f1);
 	c = base;
-	c.channels[CONFIG_IN_AY].offset = 0.1;
+	c.channels[CONFIG_SENSOR_AY].offset = 0.1;
 	config_fingerprint(&c, f1);
 	assert_string_not_equal(f0, f1);
 	c = base;
-	snprintf(c.channels[CONFIG_IN_YAW_RATE].signal, CONFIG_NAME_MAX, "YAW_RATE_2");
+	snprintf(c.channels[CONFIG_SENSOR_YAW_RATE].signal, CONFIG_NAME_MAX, "YAW_RATE_2");
 	config_fingerprint(&c, f1);
 	assert_string_not_equal(f0, f1);
 	c = base;

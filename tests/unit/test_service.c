@@ -68,8 +68,8 @@ static int on_frame(const struct canframe *f, struct service_out *out)
 }
 
 /* The frame's result names message mi, verdict v, and every channel of the
- * message as cv (INPUTS_INVALID: not sampled). */
-static void assert_said(int mi, enum supervise_verdict v, enum inputs_verdict cv)
+ * message as cv (SENSOR_INVALID: not sampled). */
+static void assert_said(int mi, enum supervise_verdict v, enum sensor_verdict cv)
 {
 	int k;
 
@@ -210,11 +210,11 @@ static void check_decodes(const struct service_out *out, const struct canframe *
 		case CONFIG_EST_MU: si = (double)est->mu; break;
 		case CONFIG_EST_MU_SD: si = (double)est->mu_sd; break;
 		case CONFIG_EST_NIS: si = (double)est->nis; break;
-		case CONFIG_EST_FY_11: case CONFIG_EST_FY_12: case CONFIG_EST_FY_21: case CONFIG_EST_FY_22:
-			si = (double)est->fy_n[e - CONFIG_EST_FY_11]; break;
-		case CONFIG_EST_FY_SD_11: case CONFIG_EST_FY_SD_12: case CONFIG_EST_FY_SD_21:
-		case CONFIG_EST_FY_SD_22:
-			si = (double)est->fy_sd_n[e - CONFIG_EST_FY_SD_11]; break;
+		case CONFIG_EST_FY_FL: case CONFIG_EST_FY_FR: case CONFIG_EST_FY_RL: case CONFIG_EST_FY_RR:
+			si = (double)est->fy_n[e - CONFIG_EST_FY_FL]; break;
+		case CONFIG_EST_FY_SD_FL: case CONFIG_EST_FY_SD_FR: case CONFIG_EST_FY_SD_RL:
+		case CONFIG_EST_FY_SD_RR:
+			si = (double)est->fy_sd_n[e - CONFIG_EST_FY_SD_FL]; break;
 		case CONFIG_EST_VG: si = (double)est->vg_mps; break;
 		case CONFIG_EST_MU_USED: si = (double)est->mu_used; break;
 		case CONFIG_EST_C_FRONT: si = (double)est->c_front; break;
@@ -315,12 +315,12 @@ static void test_steps_and_outputs(void **state)
 	assert_int_equal(decoded, 100 * N_OUT);
 	/* the filter saw a left turn: positive yaw rate, forces to the left */
 	assert_true((double)c.out.est.yaw_rate_rps > 0.05);
-	assert_true((double)c.out.est.fy_n[VEHICLE_WHEEL_11] > 100.0);
+	assert_true((double)c.out.est.fy_n[VEHICLE_WHEEL_FL] > 100.0);
 	assert_true((double)c.out.est.vg_mps > 19.0 && (double)c.out.est.vg_mps < 21.0);
 	assert_int_equal(n->frames_out, 100 * N_OUT);
 	assert_int_equal(n->encode_failed, 0);
 	assert_int_equal(svc.msgs[0].sup.n.accepted, 102);
-	assert_int_equal(svc.channels[CONFIG_IN_YAW_RATE].n.accepted, 102);
+	assert_int_equal(svc.channels[CONFIG_SENSOR_YAW_RATE].n.accepted, 102);
 }
 
 /* Bring the service to steady valid output. */
@@ -342,19 +342,19 @@ static void test_short_frame(void **state)
 
 	(void)state;
 	warm_up(&e);
-	before = svc.channels[CONFIG_IN_WHEEL_SPEED_FL].value;
+	before = svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FL].value;
 	e.ws_kmh[0] = 10.0; /* what the short frame would say */
 	make_ws(&e, &f);
 	f.len = 7;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.msgs[0].sup.n.short_frame, 1);
-	assert_said(0, SUPERVISE_SHORT, INPUTS_INVALID);
+	assert_said(0, SUPERVISE_SHORT, SENSOR_INVALID);
 	/* rejected: signals unchanged */
-	assert_true(svc.channels[CONFIG_IN_WHEEL_SPEED_FL].value == before);
+	assert_true(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FL].value == before);
 	e.ws_kmh[0] = 71.4;
 	make_str(&e, &f);
 	on_frame(&f, &out);
-	assert_said(msg_of(&f), SUPERVISE_OK, INPUTS_OK);
+	assert_said(msg_of(&f), SUPERVISE_OK, SENSOR_OK);
 	make_dyn(&e, &f);
 	assert_int_equal(on_frame(&f, &out), N_OUT);
 	e.t_us += CYCLE_US;
@@ -375,7 +375,7 @@ static void test_short_frame(void **state)
 	f.len8_dlc = 12;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.msgs[0].sup.n.bad_dlc, 1);
-	assert_said(0, SUPERVISE_BAD_DLC, INPUTS_INVALID);
+	assert_said(0, SUPERVISE_BAD_DLC, SENSOR_INVALID);
 	/* a frame longer than the DBC's 8 bytes cannot be classic; an FD frame for a classic message */
 	make_ws(&e, &f);
 	f.flags |= CANFRAME_FD;
@@ -386,7 +386,7 @@ static void test_short_frame(void **state)
 	f.flags |= CANFRAME_REMOTE;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.msgs[0].sup.n.wrong_kind, 2);
-	assert_said(0, SUPERVISE_KIND, INPUTS_INVALID);
+	assert_said(0, SUPERVISE_KIND, SENSOR_INVALID);
 	assert_int_equal(svc.msgs[0].sup.n.accepted, svc.msgs[0].sup.n.frames - 4);
 }
 
@@ -470,24 +470,24 @@ static void test_not_available_and_qualifier(void **state)
 	(void)state;
 	warm_up(&e);
 	/* FL wheel speed "not available" (raw 8191) */
-	before = svc.channels[CONFIG_IN_WHEEL_SPEED_FL].value;
+	before = svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FL].value;
 	m = msg("ESP_WHEEL_SPEEDS");
 	make_ws(&e, &f);
 	e.ctr_ws = (uint8_t)((e.ctr_ws + 15u) & 0x0Fu);
 	put_raw(m, "ESP_WS_FL", 8191, f.data);
 	protect(&f, &e.ctr_ws);
 	assert_int_equal(on_frame(&f, &out), 0);
-	assert_int_equal(svc.channels[CONFIG_IN_WHEEL_SPEED_FL].n.not_available, 1);
-	assert_true(svc.channels[CONFIG_IN_WHEEL_SPEED_FL].value == before);
+	assert_int_equal(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FL].n.not_available, 1);
+	assert_true(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FL].value == before);
 	/* the other wheels of the same frame are fine */
-	assert_int_equal(svc.channels[CONFIG_IN_WHEEL_SPEED_FR].n.not_available, 0);
+	assert_int_equal(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FR].n.not_available, 0);
 	/* ... and the frame's result says which value was refused, and why */
 	assert_int_equal(said.msg, msg_of(&f));
 	assert_int_equal(said.verdict, SUPERVISE_OK);
 	for (i = 0; i < said.n_channels; i++)
 		assert_int_equal(said.channel[i],
-				 svc.msgs[said.msg].channels[i] == CONFIG_IN_WHEEL_SPEED_FL
-					 ? INPUTS_NOT_AVAILABLE : INPUTS_OK);
+				 svc.msgs[said.msg].channels[i] == CONFIG_SENSOR_WHEEL_SPEED_FL
+					 ? SENSOR_NOT_AVAILABLE : SENSOR_OK);
 	make_str(&e, &f);
 	on_frame(&f, &out);
 	make_dyn(&e, &f);
@@ -506,17 +506,17 @@ static void test_not_available_and_qualifier(void **state)
 	put_raw(m, "ESP_DYN_QBIT_YAW", 1, f.data);
 	protect(&f, &e.ctr_dyn);
 	assert_int_equal(on_frame(&f, &out), N_OUT);
-	assert_int_equal(svc.channels[CONFIG_IN_YAW_RATE].n.qualifier, 1);
+	assert_int_equal(svc.channels[CONFIG_SENSOR_YAW_RATE].n.qualifier, 1);
 	for (i = 0; i < said.n_channels; i++)
-		if (svc.msgs[said.msg].channels[i] == CONFIG_IN_YAW_RATE)
-			assert_int_equal(said.channel[i], INPUTS_QUALIFIER);
+		if (svc.msgs[said.msg].channels[i] == CONFIG_SENSOR_YAW_RATE)
+			assert_int_equal(said.channel[i], SENSOR_QUALIFIER);
 	assert_true(out.status & SERVICE_STATUS_INPUT_DEGRADED);
 	e.t_us += CYCLE_US;
 
 	/* implausible: ay of 30 m/s^2 (the range is +-20) */
 	e.ay = 30.0;
 	cycle(&e, 0, &c);
-	assert_int_equal(svc.channels[CONFIG_IN_AY].n.implausible, 1);
+	assert_int_equal(svc.channels[CONFIG_SENSOR_AY].n.implausible, 1);
 	assert_true(c.status & SERVICE_STATUS_INPUT_DEGRADED);
 	e.ay = 2.65;
 	for (i = 0; i < 3; i++)
@@ -682,7 +682,7 @@ static void test_bus_off(void **state)
 	f.id = CAN_ERR_CRTL;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.bus_off, 1);
-	assert_said(-1, SUPERVISE_INVALID, INPUTS_INVALID);
+	assert_said(-1, SUPERVISE_INVALID, SENSOR_INVALID);
 	cycle(&e, 0, &c);
 	assert_true(c.status & SERVICE_STATUS_VALID);
 }
@@ -703,12 +703,12 @@ static void test_misc_frames_and_counters(void **state)
 	f.len = 8;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.unknown_id, 1);
-	assert_said(-1, SUPERVISE_INVALID, INPUTS_INVALID);
+	assert_said(-1, SUPERVISE_INVALID, SENSOR_INVALID);
 	f.id = 0xB0; /* the wheel-speed id, but extended: another frame */
 	f.flags |= CANFRAME_EXTENDED;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.unknown_id, 2);
-	assert_said(-1, SUPERVISE_INVALID, INPUTS_INVALID);
+	assert_said(-1, SUPERVISE_INVALID, SENSOR_INVALID);
 	f.flags |= CANFRAME_ERROR;
 	assert_int_equal(on_frame(&f, &out), 0);
 	assert_int_equal(svc.n.error_frames, 1);
@@ -799,9 +799,9 @@ static void test_random_inputs(void **state)
 		}
 		if (out.status & SERVICE_STATUS_VALID) {
 			n_valid++;
-			for (w = 0; w < CONFIG_IN_X_MAX; w++)
-				if (w != CONFIG_IN_BRAKE_PRESSURE)
-					assert_true(inputs_usable(&svc.channels[w], e.t_us, 40000));
+			for (w = 0; w < CONFIG_SENSOR_X_MAX; w++)
+				if (w != CONFIG_SENSOR_BRAKE_PRESSURE)
+					assert_true(sensor_usable(&svc.channels[w], e.t_us, 40000));
 		}
 		/* time: 1..5 ms per frame, now and then a gap of up to 150 ms */
 		e.t_us += 1000 + (int64_t)(test_rng_u64(&rng) % 4000u);
@@ -858,21 +858,21 @@ static void test_init_errors(void **state)
 	(void)state;
 	/* a signal the DBC does not have: the config's file, line and key */
 	c = cfg;
-	snprintf(c.channels[CONFIG_IN_YAW_RATE].signal, CONFIG_NAME_MAX, "NOPE");
+	snprintf(c.channels[CONFIG_SENSOR_YAW_RATE].signal, CONFIG_NAME_MAX, "NOPE");
 	memset(&err, 0, sizeof(err));
 	k = service_init(&svc, &c, &db, &db, &err);
 	assert_int_equal(k, -EINVAL);
 	snprintf(want, sizeof(want), "%s:%u: key 'Signal' in [YawRate]: ", conf_path,
-		 cfg.channels[CONFIG_IN_YAW_RATE].signal_where.line);
+		 cfg.channels[CONFIG_SENSOR_YAW_RATE].signal_where.line);
 	print_message("%s\n", err.msg);
-	assert_true(cfg.channels[CONFIG_IN_YAW_RATE].signal_where.line > 0);
+	assert_true(cfg.channels[CONFIG_SENSOR_YAW_RATE].signal_where.line > 0);
 	assert_true(strncmp(text_of(&err), want, strlen(want)) == 0);
 	assert_non_null(strstr(err.msg, "no signal NOPE"));
 
 	/* a sign bit that is not one bit wide */
 	c = cfg;
-	snprintf(c.channels[CONFIG_IN_YAW_RATE].sign_signal, CONFIG_NAME_MAX, "ESP_DYN_AX");
-	c.channels[CONFIG_IN_YAW_RATE].sign_where = c.channels[CONFIG_IN_YAW_RATE].signal_where;
+	snprintf(c.channels[CONFIG_SENSOR_YAW_RATE].sign_signal, CONFIG_NAME_MAX, "ESP_DYN_AX");
+	c.channels[CONFIG_SENSOR_YAW_RATE].sign_where = c.channels[CONFIG_SENSOR_YAW_RATE].signal_where;
 	assert_int_equal(service_init(&svc, &c, &db, &db, &err), -EINVAL);
 	assert_non_null(strstr(err.msg, "at most 1"));
 

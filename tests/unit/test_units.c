@@ -26,7 +26,7 @@
 
 static double yaw_scale(void)
 {
-	return fix_svc.channels[CONFIG_IN_YAW_RATE].scale;
+	return fix_svc.channels[CONFIG_SENSOR_YAW_RATE].scale;
 }
 
 static void test_dbc_unit_names(void **state)
@@ -90,7 +90,7 @@ static void test_unit_from_dbc(void **state)
 	assert_true(fabs(yaw_scale() - DEG) < 1e-15);
 	fix_expect_ok(NULL, NULL, NULL);
 	assert_true(fabs(yaw_scale() - DEG) < 1e-15);
-	assert_true(fabs(fix_svc.channels[CONFIG_IN_WHEEL_SPEED_FL].scale - 1.0 / 3.6) < 1e-15);
+	assert_true(fabs(fix_svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FL].scale - 1.0 / 3.6) < 1e-15);
 }
 
 /* A signal without a unit needs Unit=; with it, Unit= decides. */

@@ -211,7 +211,7 @@ static void test_tyre_forces_finite_at_vanishing_grip(void **state)
 			vehicle_inputs_compute(&p, k ? GD_R(2.0) : GD_R(0.0), GD_R(0.0),
 			                       k ? GD_R(30.0) : GD_R(0.0), GD_R(20.0), GD_R(0.01), &in);
 			if (k)
-				assert_true(in.fz_n[VEHICLE_WHEEL_11] == GD_R(0.0));
+				assert_true(in.fz_n[VEHICLE_WHEEL_FL] == GD_R(0.0));
 			for (i = 0; i < sizeof(mus) / sizeof(mus[0]); i++) {
 				vehicle_tyre_forces(&p, &in, &x, mus[i], fy);
 				for (w = 0; w < VEHICLE_WHEEL_N; w++)
@@ -450,10 +450,10 @@ static void test_mirror_exact(void **state)
 		assert_true(b.vg_mps == a.vg_mps);
 		assert_true(b.beta_rad == -a.beta_rad);
 		assert_true(b.yaw_rate_rps == -a.yaw_rate_rps);
-		assert_true(b.fy_n[VEHICLE_WHEEL_11] == -a.fy_n[VEHICLE_WHEEL_12]);
-		assert_true(b.fy_n[VEHICLE_WHEEL_12] == -a.fy_n[VEHICLE_WHEEL_11]);
-		assert_true(b.fy_n[VEHICLE_WHEEL_21] == -a.fy_n[VEHICLE_WHEEL_22]);
-		assert_true(b.fy_n[VEHICLE_WHEEL_22] == -a.fy_n[VEHICLE_WHEEL_21]);
+		assert_true(b.fy_n[VEHICLE_WHEEL_FL] == -a.fy_n[VEHICLE_WHEEL_FR]);
+		assert_true(b.fy_n[VEHICLE_WHEEL_FR] == -a.fy_n[VEHICLE_WHEEL_FL]);
+		assert_true(b.fy_n[VEHICLE_WHEEL_RL] == -a.fy_n[VEHICLE_WHEEL_RR]);
+		assert_true(b.fy_n[VEHICLE_WHEEL_RR] == -a.fy_n[VEHICLE_WHEEL_RL]);
 	}
 	/* and the run was not trivially symmetric */
 	assert_true(GD_FABS(a.beta_rad) > GD_R(1e-4));
@@ -480,9 +480,9 @@ static void test_inputs_loads_and_forces(void **state)
 	for (w = 0; w < VEHICLE_WHEEL_N; w++)
 		sum += (double)in.fz_n[w];
 	assert_true(fabs(sum - m * g) < 1e-4 * m * g);
-	assert_true(in.fz_n[VEHICLE_WHEEL_12] > in.fz_n[VEHICLE_WHEEL_11]); /* right loaded */
-	assert_true(in.fz_n[VEHICLE_WHEEL_22] > in.fz_n[VEHICLE_WHEEL_21]);
-	assert_true(in.fz_n[VEHICLE_WHEEL_11] + in.fz_n[VEHICLE_WHEEL_12] >
+	assert_true(in.fz_n[VEHICLE_WHEEL_FR] > in.fz_n[VEHICLE_WHEEL_FL]); /* right loaded */
+	assert_true(in.fz_n[VEHICLE_WHEEL_RR] > in.fz_n[VEHICLE_WHEEL_RL]);
+	assert_true(in.fz_n[VEHICLE_WHEEL_FL] + in.fz_n[VEHICLE_WHEEL_FR] >
 	            2 * vehicle_static_wheel_load_n(&p, 0)); /* front loaded by braking */
 	/* pitch moment balance: m ax h = L * (rear gain) */
 	{

@@ -24,10 +24,10 @@ enum observer_state {
 	OBS_ST_VG = 0,
 	OBS_ST_YAW_RATE,
 	OBS_ST_BETA,
-	OBS_ST_FY11,
-	OBS_ST_FY12,
-	OBS_ST_FY21,
-	OBS_ST_FY22,
+	OBS_ST_FY_FL,
+	OBS_ST_FY_FR,
+	OBS_ST_FY_RL,
+	OBS_ST_FY_RR,
 	OBS_ST_MU,
 	OBS_ST_C_FRONT, /* front cornering stiffness / configured, 1 */
 	OBS_ST_C_REAR,  /* rear cornering stiffness / configured, 1 */
@@ -92,7 +92,7 @@ int observer_tuning_validate(const struct observer_tuning *t, const char **ret_f
 /* One sample of what the daemon gets from the ESP over CAN.  A field whose
  * valid flag is 0, or that is not finite or out of its physical range, is not
  * used. */
-struct observer_input {
+struct observer_sample {
 	gd_real dt_s;                              /* since the previous step, > 0 */
 	gd_real steer_wheel_rad;                   /* steering-wheel angle, left positive */
 	gd_real wheel_mps[VEHICLE_WHEEL_N];        /* wheel rolling speeds */
@@ -221,7 +221,7 @@ int observer_init(struct observer *o, const struct vehicle_params *veh,
 /* One step: inputs derived, predict over in->dt_s, update with the usable
  * measurements.  Always fills *ret (finite values); returns 0, or -EINVAL when
  * the step was refused (dt or steering unusable: estimates held). */
-int observer_step(struct observer *o, const struct observer_input *in,
+int observer_step(struct observer *o, const struct observer_sample *in,
                   struct observer_output *ret);
 
 /* What has been learned so far (values of a car not yet learned are the

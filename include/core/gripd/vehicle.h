@@ -9,10 +9,10 @@
 /* Wheels in the paper's numbering: first digit axle (1 front, 2 rear), second
  * side (1 left, 2 right).  ISO 8855 axes: x forward, y left, z up. */
 enum vehicle_wheel {
-	VEHICLE_WHEEL_11 = 0, /* front left */
-	VEHICLE_WHEEL_12,     /* front right */
-	VEHICLE_WHEEL_21,     /* rear left */
-	VEHICLE_WHEEL_22,     /* rear right */
+	VEHICLE_WHEEL_FL = 0, /* front left */
+	VEHICLE_WHEEL_FR,     /* front right */
+	VEHICLE_WHEEL_RL,     /* rear left */
+	VEHICLE_WHEEL_RR,     /* rear right */
 	VEHICLE_WHEEL_N,
 	VEHICLE_WHEEL_INVALID = -1
 };

@@ -35,18 +35,18 @@
 
 /* The estimator inputs a DBC signal can be mapped to; each has a section of
  * the same name in the file ([SteeringWheelAngle], [WheelSpeedFL], ...). */
-enum config_input {
-	CONFIG_IN_STEERING_WHEEL_ANGLE, /* rad, positive to the left */
-	CONFIG_IN_WHEEL_SPEED_FL,       /* m/s, wheel 11 */
-	CONFIG_IN_WHEEL_SPEED_FR,       /* m/s, wheel 12 */
-	CONFIG_IN_WHEEL_SPEED_RL,       /* m/s, wheel 21 */
-	CONFIG_IN_WHEEL_SPEED_RR,       /* m/s, wheel 22 */
-	CONFIG_IN_YAW_RATE,             /* rad/s, positive counter-clockwise */
-	CONFIG_IN_AX,                   /* m/s^2, positive forward */
-	CONFIG_IN_AY,                   /* m/s^2, positive to the left */
-	CONFIG_IN_BRAKE_PRESSURE,       /* Pa, master-cylinder pressure; optional */
-	CONFIG_IN_X_MAX,
-	CONFIG_IN_INVALID = -1
+enum config_sensor {
+	CONFIG_SENSOR_STEERING_WHEEL_ANGLE, /* rad, positive to the left */
+	CONFIG_SENSOR_WHEEL_SPEED_FL,       /* m/s */
+	CONFIG_SENSOR_WHEEL_SPEED_FR,       /* m/s */
+	CONFIG_SENSOR_WHEEL_SPEED_RL,       /* m/s */
+	CONFIG_SENSOR_WHEEL_SPEED_RR,       /* m/s */
+	CONFIG_SENSOR_YAW_RATE,             /* rad/s, positive counter-clockwise */
+	CONFIG_SENSOR_AX,                   /* m/s^2, positive forward */
+	CONFIG_SENSOR_AY,                   /* m/s^2, positive to the left */
+	CONFIG_SENSOR_BRAKE_PRESSURE,       /* Pa, master-cylinder pressure; optional */
+	CONFIG_SENSOR_X_MAX,
+	CONFIG_SENSOR_INVALID = -1
 };
 
 /* What kind of quantity an input (or an output estimate) is: decides which
@@ -122,14 +122,14 @@ enum config_estimate {
 	CONFIG_EST_MU,             /* Mu=: friction coefficient, 1 */
 	CONFIG_EST_MU_SD,          /* MuSD= */
 	CONFIG_EST_NIS,            /* NIS=: normalised innovation squared, 1 */
-	CONFIG_EST_FY_11,          /* Fy11=: lateral force front left, N */
-	CONFIG_EST_FY_12,          /* Fy12= */
-	CONFIG_EST_FY_21,          /* Fy21= */
-	CONFIG_EST_FY_22,          /* Fy22= */
-	CONFIG_EST_FY_SD_11,       /* FySD11= */
-	CONFIG_EST_FY_SD_12,       /* FySD12= */
-	CONFIG_EST_FY_SD_21,       /* FySD21= */
-	CONFIG_EST_FY_SD_22,       /* FySD22= */
+	CONFIG_EST_FY_FL,          /* Fy11=: lateral force front left, N */
+	CONFIG_EST_FY_FR,          /* Fy12= */
+	CONFIG_EST_FY_RL,          /* Fy21= */
+	CONFIG_EST_FY_RR,          /* Fy22= */
+	CONFIG_EST_FY_SD_FL,       /* FySD11= */
+	CONFIG_EST_FY_SD_FR,       /* FySD12= */
+	CONFIG_EST_FY_SD_RL,       /* FySD21= */
+	CONFIG_EST_FY_SD_RR,       /* FySD22= */
 	CONFIG_EST_VG,             /* Vg=: speed over ground, m/s */
 	CONFIG_EST_YAW_RATE,       /* YawRate=: filtered yaw rate, rad/s */
 	/* honest mu and what was learned of the car (issue 11) */
@@ -194,7 +194,7 @@ struct gripd_config {
 
 	int n_messages;
 	struct config_message messages[CONFIG_MSG_MAX];
-	struct config_channel channels[CONFIG_IN_X_MAX];
+	struct config_channel channels[CONFIG_SENSOR_X_MAX];
 	int n_outputs;
 	struct config_output outputs[CONFIG_OUT_MAX];
 
@@ -260,11 +260,11 @@ int config_load_buffer(struct gripd_config *ret, const char *name, const char *d
 int config_unit(enum config_quantity q, const char *unit, double *ret_scale, double *ret_offset);
 
 /* The quantity of each input, and of each estimate. */
-enum config_quantity config_input_quantity(enum config_input in);
+enum config_quantity config_sensor_quantity(enum config_sensor in);
 enum config_quantity config_estimate_quantity(enum config_estimate e);
 
 /* Section name of an input ("YawRate"), key name of an estimate ("Beta"). */
-const char *config_input_name(enum config_input in);
+const char *config_sensor_name(enum config_sensor in);
 const char *config_estimate_name(enum config_estimate e);
 
 /* systemd time span: "100ms", "0.5s", "2 min", "250us"; a bare number is

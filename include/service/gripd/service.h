@@ -9,7 +9,7 @@
 #include "gripd/canframe.h"
 #include "gripd/config.h"
 #include "gripd/consist.h"
-#include "gripd/inputs.h"
+#include "gripd/sensor.h"
 #include "gripd/observer.h"
 #include "gripd/plaus.h"
 #include "gripd/supervise.h"
@@ -126,15 +126,15 @@ struct service_frame_result {
 					 * msg is -1 */
 	int n_channels;                 /* service.msgs[msg].n_channels; 0 when msg is -1 */
 	/* channel[k]: the verdict on the value of service.msgs[msg].channels[k];
-	 * INPUTS_INVALID when it was not sampled (the frame was rejected) */
-	enum inputs_verdict channel[CONFIG_IN_X_MAX];
+	 * SENSOR_INVALID when it was not sampled (the frame was rejected) */
+	enum sensor_verdict channel[CONFIG_SENSOR_X_MAX];
 };
 
 /* One supervised input message. */
 struct service_msg {
 	char name[CONFIG_NAME_MAX];
 	struct supervise_msg sup;
-	int channels[CONFIG_IN_X_MAX];            /* indices into service.channels */
+	int channels[CONFIG_SENSOR_X_MAX];            /* indices into service.channels */
 	int n_channels;
 	bool trigger;
 };
@@ -159,8 +159,8 @@ struct service {
 	const struct dbc *out_dbc;                /* outlives the service */
 	int n_msgs;
 	struct service_msg msgs[SERVICE_MSG_MAX];
-	int msg_of_channel[CONFIG_IN_X_MAX];      /* -1: not mapped */
-	struct inputs_channel channels[CONFIG_IN_X_MAX];
+	int msg_of_channel[CONFIG_SENSOR_X_MAX];      /* -1: not mapped */
+	struct sensor_channel channels[CONFIG_SENSOR_X_MAX];
 	int trigger;                              /* index into msgs */
 	int n_outputs;
 	struct service_output outputs[SERVICE_OUT_MAX];

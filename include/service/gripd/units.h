@@ -5,7 +5,7 @@
 #include "gripd/config.h"
 #include "gripd/dbc.h"
 #include "gripd/ini.h"
-#include "gripd/inputs.h"
+#include "gripd/sensor.h"
 
 /* A DBC signal's unit as gripd reads it: the names config_unit knows ("deg/s",
  * "km/h", ...), the degree sign in UTF-8 and cp1252 ("°", "°/s"), and
@@ -18,7 +18,7 @@ int units_of_dbc(const char *unit, enum config_quantity *ret_q, double *ret_scal
 		 double *ret_offset);
 
 /* Each mapped input's conversion, checked against the input DBC's unit of
- * its Signal= and set in ch[in].scale/offset (ch as inputs_init resolved
+ * its Signal= and set in ch[in].scale/offset (ch as sensor_init resolved
  * them):
  * - a DBC unit gripd knows decides, and must be of the input's quantity;
  *   Unit= may restate it (any spelling of the same conversion), and a
@@ -31,7 +31,7 @@ int units_of_dbc(const char *unit, enum config_quantity *ret_q, double *ret_scal
  * With [DBC] UnsafeSkipUnitCheck=yes nothing is refused: Unit= or Scale=
  * is used as given, else a DBC unit of the right quantity, else SI.
  * Returns 0 or -EINVAL with *err at the configuration key. */
-int units_check_inputs(struct inputs_channel ch[CONFIG_IN_X_MAX], const struct gripd_config *c,
+int units_check_inputs(struct sensor_channel ch[CONFIG_SENSOR_X_MAX], const struct gripd_config *c,
 		       struct diag *err);
 
 #endif

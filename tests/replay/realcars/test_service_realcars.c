@@ -135,13 +135,13 @@ static void test_vw_vectors(void **state)
 
 			n_esp++;
 			n_neg_yaw += want < 0.0;
-			assert_true(fabs(svc.channels[CONFIG_IN_YAW_RATE].value - want) < 1e-12);
+			assert_true(fabs(svc.channels[CONFIG_SENSOR_YAW_RATE].value - want) < 1e-12);
 		} else {
 			double want = vw_swa_rad(f.data);
 
 			n_lwi++;
 			n_neg_swa += want < 0.0;
-			assert_true(fabs(svc.channels[CONFIG_IN_STEERING_WHEEL_ANGLE].value - want) < 1e-12);
+			assert_true(fabs(svc.channels[CONFIG_SENSOR_STEERING_WHEEL_ANGLE].value - want) < 1e-12);
 		}
 		/* the same frame with one bit flipped (each bit of bytes 1..7 in
 		 * turn, one per frame) fails it */
@@ -250,13 +250,13 @@ static void test_rav4_recording(void **state)
 			assert_true(llround(v[0] * 1e6) == t);
 			n_kin++;
 			/* the DBC's signs vs ISO: ay and ax inverted (conf/toyota-rav4.conf) */
-			e = digits_ratio(svc.channels[CONFIG_IN_YAW_RATE].value, v[2], DEG, 0.01);
+			e = digits_ratio(svc.channels[CONFIG_SENSOR_YAW_RATE].value, v[2], DEG, 0.01);
 			max_err_yaw = fmax(max_err_yaw, e);
-			e = digits_ratio(svc.channels[CONFIG_IN_AY].value, v[1], -1.0, 1e-4);
+			e = digits_ratio(svc.channels[CONFIG_SENSOR_AY].value, v[1], -1.0, 1e-4);
 			max_err_ay = fmax(max_err_ay, e);
-			e = digits_ratio(svc.channels[CONFIG_IN_AX].value, v[3], -1.0, 1e-4);
+			e = digits_ratio(svc.channels[CONFIG_SENSOR_AX].value, v[3], -1.0, 1e-4);
 			max_err_ax = fmax(max_err_ax, e);
-			assert_true(svc.channels[CONFIG_IN_YAW_RATE].last_good_us == t);
+			assert_true(svc.channels[CONFIG_SENSOR_YAW_RATE].last_good_us == t);
 			if (out.stepped) {
 				n_out_steps++;
 				assert_int_equal(out.n, 5); /* the five [Output] sections of conf/toyota-rav4.conf */
@@ -275,14 +275,14 @@ static void test_rav4_recording(void **state)
 			assert_int_equal(csv_row(gt, v, 9), 1);
 			assert_true(llround(v[0] * 1e6) == t);
 			n_wheel++;
-			e = fmax(e, fabs(svc.channels[CONFIG_IN_WHEEL_SPEED_FL].value - v[1]));
-			e = fmax(e, fabs(svc.channels[CONFIG_IN_WHEEL_SPEED_FR].value - v[2]));
-			e = fmax(e, fabs(svc.channels[CONFIG_IN_WHEEL_SPEED_RL].value - v[3]));
-			e = fmax(e, fabs(svc.channels[CONFIG_IN_WHEEL_SPEED_RR].value - v[4]));
+			e = fmax(e, fabs(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FL].value - v[1]));
+			e = fmax(e, fabs(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_FR].value - v[2]));
+			e = fmax(e, fabs(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_RL].value - v[3]));
+			e = fmax(e, fabs(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_RR].value - v[4]));
 			max_err_ws = fmax(max_err_ws, e);
 			/* the steering angle of the same row: compared when its frame came */
-			if (svc.channels[CONFIG_IN_STEERING_WHEEL_ANGLE].last_good_us == llround(v[5] * 1e6)) {
-				e = fabs(svc.channels[CONFIG_IN_STEERING_WHEEL_ANGLE].value - v[6] * DEG);
+			if (svc.channels[CONFIG_SENSOR_STEERING_WHEEL_ANGLE].last_good_us == llround(v[5] * 1e6)) {
+				e = fabs(svc.channels[CONFIG_SENSOR_STEERING_WHEEL_ANGLE].value - v[6] * DEG);
 				max_err_swa = fmax(max_err_swa, e);
 				n_steer++;
 			}
@@ -333,13 +333,13 @@ static void test_rav4_recording(void **state)
  * longitudinal readings above 15 m/s^2). */
 static void test_vw_accel_ranges(void **state)
 {
-	static const enum config_input ins[] = { CONFIG_IN_AY, CONFIG_IN_AX };
+	static const enum config_sensor ins[] = { CONFIG_SENSOR_AY, CONFIG_SENSOR_AX };
 	size_t i;
 
 	(void)state;
 	start("vw-mqb.conf", "vw_mqb/vw_mqb.dbc");
 	for (i = 0; i < sizeof(ins) / sizeof(ins[0]); i++) {
-		struct inputs_channel *ch = &svc.channels[ins[i]];
+		struct sensor_channel *ch = &svc.channels[ins[i]];
 		const struct dbc_signal *sig = ch->sig;
 		uint64_t raw, top = (1ull << sig->length) - 1u;
 		int taken = 0, refused = 0, past = 0;
@@ -349,15 +349,15 @@ static void test_vw_accel_ranges(void **state)
 			uint8_t data[8] = { 0 }; /* qualifier bits 0: a good value */
 			double phys = (double)raw * sig->factor + sig->offset;
 			bool in_range = phys >= sig->minimum - 1e-9 && phys <= sig->maximum + 1e-9;
-			enum inputs_verdict v;
+			enum sensor_verdict v;
 
 			assert_int_equal(codec_put_bits(sig, raw, data, sizeof(data)), 0);
-			v = inputs_sample(ch, data, sizeof(data), 1000000);
-			if (in_range != (v == INPUTS_OK))
+			v = sensor_sample(ch, data, sizeof(data), 1000000);
+			if (in_range != (v == SENSOR_OK))
 				fail_msg("%s raw %llu (%g): %s", sig->name, (unsigned long long)raw, phys,
 					 in_range ? "refused inside the DBC's range" : "taken past it");
-			taken += v == INPUTS_OK;
-			refused += v != INPUTS_OK;
+			taken += v == SENSOR_OK;
+			refused += v != SENSOR_OK;
 			past += !in_range;
 		}
 		print_message("%s: raw 0..%llu, %d taken, %d refused (past [%g|%g])\n", sig->name,

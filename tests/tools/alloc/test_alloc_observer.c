@@ -21,7 +21,7 @@
 
 static void step_truth(struct observer *o, struct sim_openloop *car, double delta, double mu, int corrupt)
 {
-	struct observer_input in;
+	struct observer_sample in;
 	struct observer_output e;
 
 	sim_openloop_step(car, delta, mu, DT);

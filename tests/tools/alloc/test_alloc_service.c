@@ -119,7 +119,7 @@ static void test_no_heap_in_the_loop(void **state)
 	assert_true(svc.msgs[1].sup.n.crc == 6);
 	assert_true(svc.msgs[0].sup.n.timeouts == 6);
 	assert_true(svc.msgs[1].sup.n.timeouts == 6);
-	assert_true(svc.channels[CONFIG_IN_WHEEL_SPEED_RR].n.not_available == 6);
+	assert_true(svc.channels[CONFIG_SENSOR_WHEEL_SPEED_RR].n.not_available == 6);
 	assert_true(svc.n.unknown_id == 3000);
 }
 

@@ -112,7 +112,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	FUZZ_CHECK(r == 0, "observer_init refused the defaults: %d", r);
 
 	for (step = 0; step < MAX_STEPS && rd.p < rd.end; step++) {
-		struct observer_input in;
+		struct observer_sample in;
 		struct observer_output out;
 		unsigned valid;
 

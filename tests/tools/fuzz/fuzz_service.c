@@ -50,10 +50,10 @@ static double est_si(const struct observer_output *est, int e, int *known)
 	case CONFIG_EST_MU_SD: return (double)est->mu_sd;
 	case CONFIG_EST_VG: return (double)est->vg_mps;
 	case CONFIG_EST_YAW_RATE: return (double)est->yaw_rate_rps;
-	case CONFIG_EST_FY_11: return (double)est->fy_n[0];
-	case CONFIG_EST_FY_12: return (double)est->fy_n[1];
-	case CONFIG_EST_FY_21: return (double)est->fy_n[2];
-	case CONFIG_EST_FY_22: return (double)est->fy_n[3];
+	case CONFIG_EST_FY_FL: return (double)est->fy_n[0];
+	case CONFIG_EST_FY_FR: return (double)est->fy_n[1];
+	case CONFIG_EST_FY_RL: return (double)est->fy_n[2];
+	case CONFIG_EST_FY_RR: return (double)est->fy_n[3];
 	default: *known = 0; return 0.0;
 	}
 }

@@ -32,7 +32,7 @@ int main(void)
 		/* kinematic steering for the yaw rate, at the wheel through a ratio
 		 * of 15.5 (a typical passenger car; any plausible value does) */
 		double steer = 15.5 * yaw * 2.6 / v;
-		struct observer_input in = {
+		struct observer_sample in = {
 			.dt_s = (gd_real)0.01,
 			.steer_wheel_rad = (gd_real)steer, .steer_valid = 1,
 			.wheel_mps = { (gd_real)v, (gd_real)v, (gd_real)v, (gd_real)v },
@@ -57,14 +57,14 @@ int main(void)
 		fails++;
 	}
 	/* a left turn: the front tyres push left (positive y, ISO 8855) */
-	if (!((double)est.fy_n[VEHICLE_WHEEL_11] > 0.0 && (double)est.fy_n[VEHICLE_WHEEL_12] > 0.0)) {
+	if (!((double)est.fy_n[VEHICLE_WHEEL_FL] > 0.0 && (double)est.fy_n[VEHICLE_WHEEL_FR] > 0.0)) {
 		fprintf(stderr, "embed: front lateral forces %g %g N, expected > 0 in a left turn\n",
-			(double)est.fy_n[VEHICLE_WHEEL_11], (double)est.fy_n[VEHICLE_WHEEL_12]);
+			(double)est.fy_n[VEHICLE_WHEEL_FL], (double)est.fy_n[VEHICLE_WHEEL_FR]);
 		fails++;
 	}
 	printf("embed: libgripd in %s (%zu-byte scalars), struct observer %zu bytes, "
 	       "vg %.2f m/s, Fy front %.0f %.0f N, mu %.2f\n",
 	       GD_REAL_NAME, sizeof(gd_real), sizeof(struct observer), (double)est.vg_mps,
-	       (double)est.fy_n[VEHICLE_WHEEL_11], (double)est.fy_n[VEHICLE_WHEEL_12], (double)est.mu);
+	       (double)est.fy_n[VEHICLE_WHEEL_FL], (double)est.fy_n[VEHICLE_WHEEL_FR], (double)est.mu);
 	return fails ? 1 : 0;
 }

@@ -1,5 +1,5 @@
 /* Estimator inputs from DBC signals: qualifiers, "not available" values, sign-magnitude, units, plausibility. */
-#include "gripd/inputs.h"
+#include "gripd/sensor.h"
 
 #include <errno.h>
 #include <math.h>
@@ -9,16 +9,16 @@
 #include "gripd/codec.h"
 #include "gripd/dbc.h"
 
-static const char *const verdict_names[INPUTS_X_MAX] = {
-	[INPUTS_OK] = "ok",
-	[INPUTS_QUALIFIER] = "qualifier bit set",
-	[INPUTS_NOT_AVAILABLE] = "not-available value",
-	[INPUTS_IMPLAUSIBLE] = "implausible value",
+static const char *const verdict_names[SENSOR_X_MAX] = {
+	[SENSOR_OK] = "ok",
+	[SENSOR_QUALIFIER] = "qualifier bit set",
+	[SENSOR_NOT_AVAILABLE] = "not-available value",
+	[SENSOR_IMPLAUSIBLE] = "implausible value",
 };
 
-const char *inputs_verdict_name(enum inputs_verdict v)
+const char *sensor_verdict_name(enum sensor_verdict v)
 {
-	return v >= 0 && v < INPUTS_X_MAX ? verdict_names[v] : "(invalid)";
+	return v >= 0 && v < SENSOR_X_MAX ? verdict_names[v] : "(invalid)";
 }
 
 /* A signal of the channel's message, by the name in the config. */
@@ -41,7 +41,7 @@ static int resolve(const struct gripd_config *c, const struct config_where *w, c
 	return 0;
 }
 
-int inputs_init(struct inputs_channel *ch, const struct gripd_config *c, enum config_input in,
+int sensor_init(struct sensor_channel *ch, const struct gripd_config *c, enum config_sensor in,
 		const struct dbc *db, uint32_t msg_index, struct diag *err)
 {
 	const struct config_channel *cc = &c->channels[in];
@@ -85,19 +85,19 @@ int inputs_init(struct inputs_channel *ch, const struct gripd_config *c, enum co
 	return 0;
 }
 
-static enum inputs_verdict reject(struct inputs_channel *ch, enum inputs_verdict v)
+static enum sensor_verdict reject(struct sensor_channel *ch, enum sensor_verdict v)
 {
 	ch->good_run = 0;
 	switch (v) {
-	case INPUTS_QUALIFIER: ch->n.qualifier++; break;
-	case INPUTS_NOT_AVAILABLE: ch->n.not_available++; break;
-	case INPUTS_IMPLAUSIBLE: ch->n.implausible++; break;
+	case SENSOR_QUALIFIER: ch->n.qualifier++; break;
+	case SENSOR_NOT_AVAILABLE: ch->n.not_available++; break;
+	case SENSOR_IMPLAUSIBLE: ch->n.implausible++; break;
 	default: break;
 	}
 	return v;
 }
 
-enum inputs_verdict inputs_sample(struct inputs_channel *ch, const uint8_t *data, size_t len,
+enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data, size_t len,
 				  int64_t t_us)
 {
 	uint64_t bits;
@@ -109,29 +109,29 @@ enum inputs_verdict inputs_sample(struct inputs_channel *ch, const uint8_t *data
 	 * treat any failure as an implausible sample all the same. */
 	if (ch->qual) {
 		if (codec_decode_bits(ch->db, ch->qual, data, len, &bits) < 0)
-			return reject(ch, INPUTS_IMPLAUSIBLE);
+			return reject(ch, SENSOR_IMPLAUSIBLE);
 		if (bits == ch->qualifier_bad)
-			return reject(ch, INPUTS_QUALIFIER);
+			return reject(ch, SENSOR_QUALIFIER);
 	}
 	if (codec_decode_bits(ch->db, ch->sig, data, len, &bits) < 0)
-		return reject(ch, INPUTS_IMPLAUSIBLE);
+		return reject(ch, SENSOR_IMPLAUSIBLE);
 	raw = codec_raw_value(ch->sig, bits);
 	for (i = 0; i < ch->n_na; i++)
 		if (raw == (double)ch->na_raw[i])
-			return reject(ch, INPUTS_NOT_AVAILABLE);
+			return reject(ch, SENSOR_NOT_AVAILABLE);
 	phys = codec_physical(ch->sig, bits);
 	if (ch->add) {
 		double add;
 
 		if (codec_decode(ch->db, ch->add, data, len, &add) < 0)
-			return reject(ch, INPUTS_IMPLAUSIBLE);
+			return reject(ch, SENSOR_IMPLAUSIBLE);
 		phys += add;
 	}
 	if (ch->sign) {
 		uint64_t sb;
 
 		if (codec_decode_bits(ch->db, ch->sign, data, len, &sb) < 0)
-			return reject(ch, INPUTS_IMPLAUSIBLE);
+			return reject(ch, SENSOR_IMPLAUSIBLE);
 		if (sb == ch->sign_negative)
 			phys = -phys;
 	}
@@ -139,33 +139,33 @@ enum inputs_verdict inputs_sample(struct inputs_channel *ch, const uint8_t *data
 	if (ch->invert)
 		v = -v;
 	if (!isfinite(v) || v < ch->min || v > ch->max)
-		return reject(ch, INPUTS_IMPLAUSIBLE);
+		return reject(ch, SENSOR_IMPLAUSIBLE);
 	ch->value = v;
 	ch->have_good = true;
 	ch->last_good_us = t_us;
 	if (ch->good_run < UINT32_MAX)
 		ch->good_run++;
 	ch->n.accepted++;
-	return INPUTS_OK;
+	return SENSOR_OK;
 }
 
-void inputs_interrupt(struct inputs_channel *ch)
+void sensor_interrupt(struct sensor_channel *ch)
 {
 	ch->good_run = 0;
 }
 
-bool inputs_usable(const struct inputs_channel *ch, int64_t now_us, int64_t timeout_us)
+bool sensor_usable(const struct sensor_channel *ch, int64_t now_us, int64_t timeout_us)
 {
 	return ch->have_good && now_us - ch->last_good_us < timeout_us;
 }
 
-bool inputs_fresh(const struct inputs_channel *ch, int64_t now_us, int64_t timeout_us,
+bool sensor_fresh(const struct sensor_channel *ch, int64_t now_us, int64_t timeout_us,
 		  uint32_t recovery_frames)
 {
-	return inputs_usable(ch, now_us, timeout_us) && ch->good_run >= recovery_frames;
+	return sensor_usable(ch, now_us, timeout_us) && ch->good_run >= recovery_frames;
 }
 
-int inputs_counters_format(const struct inputs_counters *n, char *buf, size_t size)
+int sensor_counters_format(const struct sensor_counters *n, char *buf, size_t size)
 {
 	return snprintf(buf, size, "samples=%u accepted=%u qualifier=%u not_available=%u implausible=%u",
 			n->samples, n->accepted, n->qualifier, n->not_available, n->implausible);

@@ -1,6 +1,6 @@
-/* Estimator inputs from DBC signals: unit conversion, sign-magnitude, "not available" values, qualifiers, plausibility. */
-#ifndef GRIPD_INPUTS_H
-#define GRIPD_INPUTS_H
+/* Sensor readings from DBC signals: unit conversion, sign-magnitude, "not available" values, qualifiers, plausibility. */
+#ifndef GRIPD_SENSOR_H
+#define GRIPD_SENSOR_H
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -29,16 +29,16 @@ struct dbc_signal;
  * rejection or timeout.
  */
 
-enum inputs_verdict {
-	INPUTS_OK = 0,
-	INPUTS_QUALIFIER,        /* the quality bit says substitute / init / error */
-	INPUTS_NOT_AVAILABLE,    /* a "not available" raw value */
-	INPUTS_IMPLAUSIBLE,      /* not finite or outside the plausible range */
-	INPUTS_X_MAX,
-	INPUTS_INVALID = -1
+enum sensor_verdict {
+	SENSOR_OK = 0,
+	SENSOR_QUALIFIER,        /* the quality bit says substitute / init / error */
+	SENSOR_NOT_AVAILABLE,    /* a "not available" raw value */
+	SENSOR_IMPLAUSIBLE,      /* not finite or outside the plausible range */
+	SENSOR_X_MAX,
+	SENSOR_INVALID = -1
 };
 
-struct inputs_counters {
+struct sensor_counters {
 	uint32_t samples;        /* frames that reached the channel */
 	uint32_t accepted;
 	uint32_t qualifier;
@@ -46,9 +46,9 @@ struct inputs_counters {
 	uint32_t implausible;
 };
 
-struct inputs_channel {
+struct sensor_channel {
 	/* resolved at init */
-	enum config_input input;
+	enum config_sensor input;
 	const struct dbc *db;             /* the input DBC (outlives the channel) */
 	const struct dbc_signal *sig;     /* Signal= */
 	const struct dbc_signal *add;     /* AddSignal= or NULL */
@@ -66,32 +66,32 @@ struct inputs_channel {
 	bool have_good;
 	int64_t last_good_us;
 	uint32_t good_run;
-	struct inputs_counters n;
+	struct sensor_counters n;
 };
 
 /* Resolve the channel's signals in message msg_index of db. Returns 0, or
  * -EINVAL with *err naming the config key (a signal the message does not
  * have, a sign or qualifier signal of the wrong width, a multiplexed signal). */
-int inputs_init(struct inputs_channel *ch, const struct gripd_config *c, enum config_input in,
+int sensor_init(struct sensor_channel *ch, const struct gripd_config *c, enum config_sensor in,
 		const struct dbc *db, uint32_t msg_index, struct diag *err);
 
 /* Convert one sample from a frame that passed supervision, at t_us. */
-enum inputs_verdict inputs_sample(struct inputs_channel *ch, const uint8_t *data, size_t len,
+enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data, size_t len,
 				  int64_t t_us);
 
 /* Forget the recovery run (its message was rejected or timed out). */
-void inputs_interrupt(struct inputs_channel *ch);
+void sensor_interrupt(struct sensor_channel *ch);
 
 /* Has a good value younger than timeout_us at now_us. */
-bool inputs_usable(const struct inputs_channel *ch, int64_t now_us, int64_t timeout_us);
+bool sensor_usable(const struct sensor_channel *ch, int64_t now_us, int64_t timeout_us);
 
 /* Usable and recovered (good_run >= recovery_frames). */
-bool inputs_fresh(const struct inputs_channel *ch, int64_t now_us, int64_t timeout_us,
+bool sensor_fresh(const struct sensor_channel *ch, int64_t now_us, int64_t timeout_us,
 		  uint32_t recovery_frames);
 
-const char *inputs_verdict_name(enum inputs_verdict v);
+const char *sensor_verdict_name(enum sensor_verdict v);
 
 /* "samples=.. accepted=.. qualifier=.. ..." into buf; returns what snprintf returns. */
-int inputs_counters_format(const struct inputs_counters *n, char *buf, size_t size);
+int sensor_counters_format(const struct sensor_counters *n, char *buf, size_t size);
 
 #endif
