@@ -285,7 +285,7 @@ static int open_outputs(const struct options *o, struct outputs *out)
 		if (rc < 0) {
 			fprintf(stderr, "gripsim: --replay %s: %s: %s\n", o->replay, out->rp.stage, strerror(-rc));
 			if (rc == -EAFNOSUPPORT)
-				fprintf(stderr, "gripsim: this kernel has no CAN support (modprobe can-raw vcan; see README.md)\n");
+				fprintf(stderr, "gripsim: this kernel has no CAN support (modprobe can-raw vcan; see docs/vcan.md)\n");
 			return 1;
 		}
 	}

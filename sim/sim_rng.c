@@ -25,7 +25,7 @@ void sim_rng_init(struct sim_rng *rng, uint64_t seed, uint64_t stream)
 	rng->spare = 0.0;
 }
 
-uint64_t sim_rng_next(struct sim_rng *rng)
+static uint64_t rng_next(struct sim_rng *rng)
 {
 	uint64_t *s = rng->s;
 	uint64_t result = rotl(s[1] * 5, 7) * 9;
@@ -42,7 +42,7 @@ uint64_t sim_rng_next(struct sim_rng *rng)
 double sim_rng_uniform(struct sim_rng *rng)
 {
 	/* the top 53 bits, exactly representable */
-	return (double)(sim_rng_next(rng) >> 11) * 0x1.0p-53;
+	return (double)(rng_next(rng) >> 11) * 0x1.0p-53;
 }
 
 double sim_rng_gauss(struct sim_rng *rng)

@@ -13,7 +13,6 @@ struct sim_rng {
 /* Every stream of the simulator derives from (seed, stream): independent
  * streams per sensor keep one sensor's noise unchanged when another changes. */
 void sim_rng_init(struct sim_rng *rng, uint64_t seed, uint64_t stream);
-uint64_t sim_rng_next(struct sim_rng *rng);
 /* Uniform in [0, 1). */
 double sim_rng_uniform(struct sim_rng *rng);
 /* Standard normal. */

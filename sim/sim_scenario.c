@@ -1,4 +1,4 @@
-/* The scenario presets (what each one is for: README.md, "Scenarios"). */
+/* The scenario presets (what each one is for: docs/sim.md, "Scenarios"). */
 #include "sim_scenario.h"
 
 #include <errno.h>

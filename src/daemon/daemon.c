@@ -123,7 +123,7 @@ static void dump_estimates(FILE *fp, int64_t t_us, const struct service_out *o)
 		(double)e->beta_sd_rad, (double)e->mu, (double)e->mu_sd, (double)e->fy_n[0],
 		(double)e->fy_n[1], (double)e->fy_n[2], (double)e->fy_n[3], (double)e->fy_sd_n[0],
 		(double)e->fy_sd_n[1], (double)e->fy_sd_n[2], (double)e->fy_sd_n[3], (double)e->nis);
-	/* honest mu and what was learned (issue 11) */
+	/* honest mu and what was learned (docs/model.md) */
 	fprintf(fp, ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", (double)e->mu_used,
 		(double)e->c_front, (double)e->c_front_sd, (double)e->c_rear, (double)e->c_rear_sd,
 		(double)l->value[OBS_LEARN_YAW_ZERO], (double)l->value[OBS_LEARN_STEER_ZERO],

@@ -5,7 +5,7 @@
 #include <stdbool.h>
 #include <stdio.h>
 
-/* What the exit status says failed (documented in README.md ("Running gripd") and gripd(8) and
+/* What the exit status says failed (documented in docs/daemon.md and gripd(8) and
  * --help; a unit can keep systemd from restarting on 2..4 with
  * RestartPreventExitStatus=). */
 enum gripd_exit {

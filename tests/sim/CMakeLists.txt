@@ -40,7 +40,7 @@ if(TARGET gripsim)
   add_test(NAME sim_cli_replay_error COMMAND gripsim --scenario chicane60 --replay nosuchcan0)
   set_tests_properties(sim_cli_replay_error PROPERTIES PASS_REGULAR_EXPRESSION
     "--replay nosuchcan0: (socket\\(PF_CAN\\): Address family not supported|if_nametoindex: No such device)")
-  # the random family's options (issue 11)
+  # the random family's options
   add_test(NAME sim_cli_bad_warmup COMMAND gripsim --scenario chicane60 --warmup 5)
   set_tests_properties(sim_cli_bad_warmup PROPERTIES PASS_REGULAR_EXPRESSION "--warmup '5': expected 20 to 600 seconds")
   add_test(NAME sim_cli_bad_mu COMMAND gripsim --scenario ordinary --mu 0)

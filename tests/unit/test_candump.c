@@ -491,7 +491,7 @@ static void test_rav4_log(void **state)
 	print_message("%llu frames round-tripped byte for byte (%llu KINEMATICS, %llu timestamps going back)\n",
 		      (unsigned long long)frames, (unsigned long long)kinematics,
 		      (unsigned long long)backwards);
-	assert_true(frames == 53800); /* the README's count */
+	assert_true(frames == 53800); /* the count the README gives */
 	assert_true(kinematics > 4000); /* 83 Hz for a minute */
 }
 

@@ -351,7 +351,7 @@ static void test_every_field_has_its_key(void **state)
 			      "InitialMu=0.7\nSigmaAlpha=0.9\nSigmaBeta=1.5\nSigmaKappa=0.5\n"
 			      "MuMin=0.15\nMuMax=1.2\nMinSpeed=2.5\nResumeSpeed=4.5\nMaxStep=0.09\n"
 			      "EstimateAyGain=yes\n");
-	/* learning the car and honest mu (issue 11) */
+	/* learning the car and honest mu */
 	n += (size_t)snprintf(repl + n, sizeof(repl) - n,
 			      "Learn=no\nLinearUtilisationMax=0.4\nStiffnessScaleMin=0.7\n"
 			      "StiffnessScaleMax=1.4\nMuObservableMaxSD=0.08\nMuGateNIS=20\n"
@@ -591,7 +591,7 @@ static const struct bad_case bad_cases[] = {
 	{ "[Vehicle]\n", "[Vehicle]\nWeight=1000\n", "Weight=1000", "unknown key 'Weight' in [Vehicle]" },
 	{ "[Tuning]\n", "[Tuning]\nMuMin=0.9\nMuMax=0.5\n", "[Tuning]", "the tuning is inconsistent" },
 	{ "[Tuning]\n", "[Tuning]\nInitialSD.Foo=1\n", "InitialSD.Foo", "unknown key 'InitialSD.Foo'" },
-	/* learning the car and honest mu (issue 11): each key's value is checked on its line */
+	/* learning the car and honest mu: each key's value is checked on its line */
 	{ "[Tuning]\n", "[Tuning]\nLearn=sometimes\n", "Learn=sometimes", "key 'Learn' in [Tuning]" },
 	{ "[Tuning]\n", "[Tuning]\nLinearUtilisationMax=1.5\n", "LinearUtilisationMax=1.5",
 	  "key 'LinearUtilisationMax' in [Tuning]" },

@@ -724,7 +724,7 @@ static void test_gripd_dbc(void **state)
 	assert_int_equal(sig("GRIPD_FY_22")->start_bit, 52);
 	assert_int_equal(sig("GRIPD_FY_22")->length, 12);
 	assert_true(sig("GRIPD_FY_22")->factor == 10.0);
-	/* issue 11: mu reaches 2.55; the friction in use and the learned values */
+	/* mu reaches 2.55; the friction in use and the learned values */
 	assert_true(sig("GRIPD_SS_MU")->factor == 0.01);
 	assert_int_equal(sig("GRIPD_MU_USED")->length, 8);
 	assert_true(sig("GRIPD_MU_USED")->factor == sig("GRIPD_SS_MU")->factor);

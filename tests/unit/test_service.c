@@ -908,7 +908,7 @@ static void test_init_errors(void **state)
 	c.tuning.mu_max = GD_R(2.0);
 	c.tuning.x0_mu = GD_R(0.8);
 	assert_int_equal(service_init(&svc, &c, &db, &db, &err), 0);
-	/* a DBC whose mu field stops at 1.275 (gripd.dbc before issue 11) */
+	/* a DBC whose mu field stops at 1.275 (gripd.dbc as it once was) */
 	d2 = db;
 	{
 		const struct dbc_message *m = dbc_find_message_by_name(&d2, "GRIPD_SIDESLIP");

@@ -132,7 +132,7 @@ enum config_estimate {
 	CONFIG_EST_FY_SD_RR,       /* FySD22= */
 	CONFIG_EST_VG,             /* Vg=: speed over ground, m/s */
 	CONFIG_EST_YAW_RATE,       /* YawRate=: filtered yaw rate, rad/s */
-	/* honest mu and what was learned of the car (issue 11) */
+	/* honest mu and what was learned of the car (docs/model.md) */
 	CONFIG_EST_MU_USED,        /* MuUsed=: friction in use, horizontal acceleration / g, 1 */
 	CONFIG_EST_C_FRONT,        /* StiffnessFront=: front cornering-stiffness scale, 1 */
 	CONFIG_EST_C_FRONT_SD,     /* StiffnessFrontSD= */

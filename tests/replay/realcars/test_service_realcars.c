@@ -329,7 +329,7 @@ static void test_rav4_recording(void **state)
 
 /* Every raw value of the VW accelerations inside the DBC's own [min|max] is
  * taken and the one past it refused: conf/vw-mqb.conf's Min=/Max= must not
- * cut into the range (issue 11: Max=12.4 refused ESP_02's 1.27 g, Max=15 the
+ * cut into the range (Max=12.4 refused ESP_02's 1.27 g, Max=15 the
  * longitudinal readings above 15 m/s^2). */
 static void test_vw_accel_ranges(void **state)
 {

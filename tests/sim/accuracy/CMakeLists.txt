@@ -28,7 +28,7 @@ add_test(NAME accuracy_chicane_detects_worse
 set_tests_properties(accuracy_chicane_detects_worse PROPERTIES
   PASS_REGULAR_EXPRESSION "RMSE\\(s\\) grew by more than 10 % over [^:]*: [a-z0-9_ ]*fy1[12]_rmse")
 
-# Every scenario's issue-5 targets: none recorded as met in
+# Every scenario's accuracy targets: none recorded as met in
 # targets-<real>.txt may be missed now.
 set(tgt_args
   --gripd $<TARGET_FILE:gripd> --gripsim $<TARGET_FILE:gripsim>
@@ -55,7 +55,7 @@ set_tests_properties(accuracy_chicane accuracy_chicane_detects_worse accuracy_me
   accuracy_targets accuracy_targets_detect_worse
   PROPERTIES LABELS accuracy TIMEOUT 120)
 
-# A small random family of cars (issue 11; tests/sim/accuracy/family.py): 8 cars,
+# A small random family of cars (tests/sim/accuracy/family.py): 8 cars,
 # each with its user's configuration off by random amounts and its own sensor
 # offsets, a subset of the scenarios, cold and warm (and warm from a state
 # file when gripd's offline mode has --state). Fails when a median or 90th

@@ -80,7 +80,7 @@ gripd_expect(NAME gripd_dbc_malformed RC 4 ARGS --config ${sim_conf} --dbc-input
 gripd_expect(NAME gripd_dbc_missing RC 4 ARGS --config ${sim_conf} --dbc-output no-such.dbc --check
   MATCH "^<3>gripd: DBC error: no-such.dbc[:,].*(No such file|cannot open)")
 # An output DBC whose mu field cannot reach MuMax= (gripd.dbc's GRIPD_SS_MU
-# before issue 11: 0.005 per bit, 1.275 at most) is refused at start-up like
+# as it was: 0.005 per bit, 1.275 at most) is refused at start-up like
 # any configuration error, naming the [Output] key and MuMax='s line.
 file(READ ${dbc} dbc_text)
 string(REPLACE "GRIPD_SS_MU : 40|8@1+ (0.01,0) [0|2.55]" "GRIPD_SS_MU : 40|8@1+ (0.005,0) [0|1.275]"
@@ -98,7 +98,7 @@ gripd_expect(NAME gripd_mu_range_good RC 0
   ARGS --config ${CMAKE_CURRENT_BINARY_DIR}/mu-max-1.5.conf --dbc-input ${dbc} --dbc-output ${dbc} --check
   MATCH "configuration and DBC files are good$")
 # A value clamped to its field: the first one of each signal is named in the
-# log, every one counted per signal (issue 15). NIS in 0.001 steps saturates
+# log, every one counted per signal. NIS in 0.001 steps saturates
 # at 0.255 at once.
 string(REPLACE "GRIPD_SS_NIS : 56|8@1+ (0.1,0) [0|25.5]" "GRIPD_SS_NIS : 56|8@1+ (0.001,0) [0|0.255]"
   narrow_nis_text "${dbc_text}")

@@ -182,7 +182,7 @@ static void test_deadlines_advance_across_gap(void **state)
 	assert_in_range(sets, (SECOND_US - TIMEOUT_US) / CYCLE_US - 2, (SECOND_US - TIMEOUT_US) / CYCLE_US + 2);
 }
 
-/* issue 12's reproducer at the service: the trigger latched timed out, then
+/* the reproducer of a latched trigger, at the service: the trigger latched timed out, then
  * a frame dated 0.96 s earlier. The deadline must keep advancing (it stayed
  * in the past for ever), the jump must be counted and nothing must be VALID
  * until every input has recovered on the new clock. */

@@ -94,7 +94,7 @@ endif()
 
 # gripd under systemd in a guest that boots it (tests/system/vcan/systemd-guest.sh
 # --bare: vcan0 comes from our own 80-vcan0.netdev/.network). The installed
-# files go where README.md ("Deployment") tells an administrator to put them.
+# files go where docs/deploy.md tells an administrator to put them.
 # One variant runs it (double, no sanitizer): the staged tree is a fresh
 # distribution build either way, and a boot costs a minute.
 if(GRIPD_REAL STREQUAL "double" AND NOT GRIPD_SANITIZE AND TARGET gripd AND TARGET gripsim)
