@@ -138,7 +138,9 @@ int ukf_update(struct ukf *u, const gd_real *z, unsigned mask, const gd_real *ui
 /* Put the mean and covariance back to x0 and P0 (counters kept). */
 void ukf_reset(struct ukf *u);
 
-/* 1 when every mean weight is >= 0. */
+/* 1 when every mean weight is >= 0: the check of the fixed-point-safe
+ * brief (non-negative sigma-point weights) that a caller choosing its own
+ * alpha, beta and kappa can make; the observer's defaults satisfy it. */
 int ukf_weights_nonnegative(const struct ukf *u);
 
 #endif

@@ -75,6 +75,12 @@ void vehicle_params_defaults(struct vehicle_params *ret_p);
  * bad field (a static string, e.g. "mass_kg"). */
 int vehicle_params_validate(const struct vehicle_params *p, const char **ret_field);
 
+/* The tyre curves and the model's step below are the out-of-line form of
+ * what the observer inlines (src/core/vehicle_model.h): libgripd's vehicle
+ * model for an embedder (a simulation, a study of the tyre curves), and
+ * what test_vehicle checks the model's physics on.  Nothing in gripd's
+ * programs calls them. */
+
 /* Dugoff lateral force, N, for cornering stiffness c_npr, the tangent of the
  * slip angle and the available grip mu*Fz (N).  Linear (c tan a) while
  * |c tan a| <= mu Fz / 2, tends to mu Fz; 0 at tan a = 0; odd in tan a. */
