@@ -275,47 +275,40 @@ static int learn_init(struct observer *o)
 
 static void fill_output(const struct observer *o, uint32_t status, struct observer_output *ret);
 
-int observer_init(struct observer *o, const struct vehicle_params *veh,
-                  const struct observer_tuning *tun, const char **ret_field)
+/* The state's scales (each state of order one: Vg in 10 m/s, the forces in
+ * their axle's static wheel load) and the process noise per second in them. */
+static void set_scales(struct observer *o)
 {
-	struct ukf_config cfg;
-	gd_real x0[UKF_NX_MAX], p0[UKF_NX_MAX * UKF_NX_MAX], q[UKF_NX_MAX * UKF_NX_MAX];
-	gd_real r[UKF_NZ_MAX * UKF_NZ_MAX], lo[UKF_NX_MAX], hi[UKF_NX_MAX];
-	gd_real fz0f, fz0r;
-	int i, nx, rc;
+	const gd_real fz0f = vehicle_static_wheel_load_n(&o->veh, 0);
+	const gd_real fz0r = vehicle_static_wheel_load_n(&o->veh, 1);
+	int i;
 
-	assert(o && veh && tun);
-	rc = vehicle_params_validate(veh, ret_field);
-	if (rc < 0)
-		return rc;
-	rc = observer_tuning_validate(tun, ret_field);
-	if (rc < 0)
-		return rc;
-
-	memset(o, 0, sizeof(*o));
-	o->veh = *veh;
-	o->tun = *tun;
-	nx = tun->estimate_ay_gain ? OBS_ST_N : OBS_ST_AY_GAIN;
-	o->nx = nx;
-	fz0f = vehicle_static_wheel_load_n(veh, 0);
-	fz0r = vehicle_static_wheel_load_n(veh, 1);
 	for (i = 0; i < OBS_ST_N; i++)
 		o->scale[i] = GD_R(1.0);
 	o->scale[OBS_ST_VG] = OBSERVER_VG_UNIT_MPS;
 	o->scale[OBS_ST_FY_FL] = o->scale[OBS_ST_FY_FR] = fz0f;
 	o->scale[OBS_ST_FY_RL] = o->scale[OBS_ST_FY_RR] = fz0r;
 	for (i = 0; i < OBS_ST_N; i++) {
-		gd_real qs = tun->q_sd_per_sqrt_s[i] / o->scale[i];
+		gd_real qs = o->tun.q_sd_per_sqrt_s[i] / o->scale[i];
 
 		o->inv_scale[i] = GD_R(1.0) / o->scale[i];
 		o->q_rate[i] = qs * qs;
 	}
-	o->ay_gain_nominal = GD_R(1.0) + veh->roll_gradient_rad_per_g;
+}
 
-	memset(x0, 0, sizeof(x0));
-	memset(p0, 0, sizeof(p0));
-	memset(q, 0, sizeof(q));
-	memset(r, 0, sizeof(r));
+/* The UKF on the scaled state: its prior, noises and bounds from the
+ * tuning.  -EINVAL with *ret_field "alpha" when the UKF refuses (the only
+ * refusal a valid tuning allows). */
+static int init_ukf(struct observer *o, const char **ret_field)
+{
+	const struct observer_tuning *tun = &o->tun;
+	const int nx = o->nx;
+	struct ukf_config cfg;
+	gd_real x0[UKF_NX_MAX] = {0}, p0[UKF_NX_MAX * UKF_NX_MAX] = {0};
+	gd_real q[UKF_NX_MAX * UKF_NX_MAX] = {0}, r[UKF_NZ_MAX * UKF_NZ_MAX] = {0};
+	gd_real lo[UKF_NX_MAX], hi[UKF_NX_MAX];
+	int i, rc;
+
 	x0[OBS_ST_VG] = tun->v_resume_mps * o->inv_scale[OBS_ST_VG];
 	x0[OBS_ST_MU] = tun->x0_mu;
 	x0[OBS_ST_C_FRONT] = GD_R(1.0);
@@ -365,11 +358,33 @@ int observer_init(struct observer *o, const struct vehicle_params *veh,
 	cfg.h = obs_measure;
 	cfg.ctx = o;
 	rc = ukf_init(&o->ukf, &cfg);
-	if (rc < 0) {
-		if (ret_field)
-			*ret_field = "alpha"; /* the only UKF refusal valid tuning allows */
+	if (rc < 0 && ret_field)
+		*ret_field = "alpha";
+	return rc;
+}
+
+int observer_init(struct observer *o, const struct vehicle_params *veh,
+                  const struct observer_tuning *tun, const char **ret_field)
+{
+	int rc;
+
+	assert(o && veh && tun);
+	rc = vehicle_params_validate(veh, ret_field);
+	if (rc < 0)
 		return rc;
-	}
+	rc = observer_tuning_validate(tun, ret_field);
+	if (rc < 0)
+		return rc;
+
+	memset(o, 0, sizeof(*o));
+	o->veh = *veh;
+	o->tun = *tun;
+	o->nx = tun->estimate_ay_gain ? OBS_ST_N : OBS_ST_AY_GAIN;
+	set_scales(o);
+	o->ay_gain_nominal = GD_R(1.0) + veh->roll_gradient_rad_per_g;
+	rc = init_ukf(o, ret_field);
+	if (rc < 0)
+		return rc;
 	o->low_speed = 1; /* held until the first step at speed */
 	roll_filter_reset(&o->roll);
 	o->c_var0 = tun->p0_sd[OBS_ST_C_FRONT] * tun->p0_sd[OBS_ST_C_FRONT];
