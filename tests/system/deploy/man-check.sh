@@ -63,7 +63,7 @@ keys)
 	keys=$(grep . <<<"$keys" | sort -u)
 	# Sections: the fixed ones, the inputs, and the two prefixed kinds.
 	sections=$(grep -oE 'fixed\[\] *= *\{[^}]*\}' <<<"$flat" | grep -oE '"[A-Za-z]+"' | tr -d '"')
-	sections+=$'\n'$(grep -oE '\[CONFIG_IN_[A-Z0-9_]+\] *= *\{ *"[A-Za-z]+"' <<<"$flat" | sed -E 's/.*"(.*)"/\1/')
+	sections+=$'\n'$(grep -oE '\[CONFIG_SENSOR_[A-Z0-9_]+\] *= *\{ *"[A-Za-z]+"' <<<"$flat" | sed -E 's/.*"(.*)"/\1/')
 	for p in MSG_PREFIX OUT_PREFIX; do
 		sections+=$'\n'$(grep -ohE "#define $p \"[A-Za-z]+ \"" "${srcs[@]}" | sed -E 's/.*"([A-Za-z]+) "/\1/')
 	done
