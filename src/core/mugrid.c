@@ -3,13 +3,59 @@
 
 #include <assert.h>
 #include <errno.h>
+#include <stdint.h>
 #include <string.h>
 
 /* exp and log without libm: the same bits on every machine (libm picks its
  * code by the processor, and a grid decision - the cap's halving - can turn
  * a last-bit difference into another path; the HIL bench compares gripd
  * live in a guest with gripd offline on the host).  frexp and ldexp are
- * exact. */
+ * exact; for normal numbers they are done here on the exponent bits, which
+ * gives the same results without a call. */
+
+#ifdef GRIPD_REAL_FLOAT
+typedef uint32_t grid_bits;
+#define GRID_MANT_BITS 23
+#define GRID_EXP_MASK 0xffu
+#define GRID_EXP_BIAS 127
+#else
+typedef uint64_t grid_bits;
+#define GRID_MANT_BITS 52
+#define GRID_EXP_MASK 0x7ffu
+#define GRID_EXP_BIAS 1023
+#endif
+_Static_assert(sizeof(grid_bits) == sizeof(gd_real), "gd_real is an IEEE binary32 or binary64");
+
+/* frexp: x = m 2^e with m in [1/2, 1). */
+static gd_real grid_frexp(gd_real x, int *ret_e)
+{
+	grid_bits b;
+	unsigned field;
+
+	memcpy(&b, &x, sizeof(b));
+	field = (unsigned)(b >> GRID_MANT_BITS) & GRID_EXP_MASK;
+	if (field == 0 || field == GRID_EXP_MASK)
+		return GD_FREXP(x, ret_e); /* zero, subnormal, inf, NaN */
+	*ret_e = (int)field - (GRID_EXP_BIAS - 1);
+	b = (b & ~((grid_bits)GRID_EXP_MASK << GRID_MANT_BITS)) |
+	    ((grid_bits)(GRID_EXP_BIAS - 1) << GRID_MANT_BITS);
+	memcpy(&x, &b, sizeof(x));
+	return x;
+}
+
+/* ldexp: x 2^k.  For 2^k a normal number the product is the correctly
+ * rounded x 2^k, which is ldexp's result. */
+static gd_real grid_ldexp(gd_real x, int k)
+{
+	grid_bits b;
+	gd_real p;
+
+	if (k < 1 - GRID_EXP_BIAS || k > GRID_EXP_BIAS)
+		return GD_LDEXP(x, k);
+	b = (grid_bits)(k + GRID_EXP_BIAS) << GRID_MANT_BITS;
+	memcpy(&p, &b, sizeof(p));
+	return x * p;
+}
 static gd_real grid_exp(gd_real x)
 {
 	/* x = k ln2 + r, |r| <= ln2 / 2; e^r by its Taylor series to r^13
@@ -21,7 +67,7 @@ static gd_real grid_exp(gd_real x)
 
 	for (n = 13; n >= 1; n--)
 		t = GD_R(1.0) + t * r / (gd_real)n;
-	return GD_LDEXP(t, (int)kf);
+	return grid_ldexp(t, (int)kf);
 }
 
 static gd_real grid_log(gd_real x)
@@ -30,7 +76,7 @@ static gd_real grid_log(gd_real x)
 	 * s = (m - 1) / (m + 1), |s| <= 0.172, by its series to s^21 */
 	const gd_real ln2 = GD_R(0.69314718055994530942);
 	int e;
-	gd_real m = GD_FREXP(x, &e), s, s2, t = GD_R(0.0);
+	gd_real m = grid_frexp(x, &e), s, s2, t = GD_R(0.0);
 	int n;
 
 	if (m < GD_R(0.70710678118654752440)) {
