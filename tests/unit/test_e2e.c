@@ -75,6 +75,49 @@ static void test_crc_known_answers(void **state)
 	assert_int_equal(e2e_crc8_sae_j1850(NULL, 0), 0x00);
 }
 
+/* The table-driven updates against the bitwise ones: every register with
+ * every byte (all 256 x 256 for CRC8; all 65536 registers x 256 bytes for
+ * CRC16), and multi-byte runs from a fixed generator. */
+static void test_crc_tables_match_bitwise(void **state)
+{
+	uint8_t buf[64];
+	unsigned reg, byte, i, k, n;
+	uint32_t x = 12345u;
+
+	(void)state;
+	for (reg = 0; reg < 256u; reg++)
+		for (byte = 0; byte < 256u; byte++) {
+			uint8_t b = (uint8_t)byte;
+
+			assert_int_equal(e2e_crc8_j1850_update((uint8_t)reg, &b, 1),
+					 e2e_crc8_update_bitwise((uint8_t)reg, 0x1Du, &b, 1));
+			assert_int_equal(e2e_crc8h2f_update((uint8_t)reg, &b, 1),
+					 e2e_crc8_update_bitwise((uint8_t)reg, 0x2Fu, &b, 1));
+		}
+	for (reg = 0; reg < 65536u; reg++)
+		for (byte = 0; byte < 256u; byte++) {
+			uint8_t b = (uint8_t)byte;
+
+			if (e2e_crc16_ccitt_update((uint16_t)reg, &b, 1) !=
+			    e2e_crc16_ccitt_update_bitwise((uint16_t)reg, &b, 1))
+				fail_msg("CRC16 table: register 0x%04X byte 0x%02X", reg, byte);
+		}
+	for (k = 0; k < 1000u; k++) {
+		x = x * 1103515245u + 12345u;
+		n = (x >> 16) % (sizeof(buf) + 1u);
+		for (i = 0; i < n; i++) {
+			x = x * 1103515245u + 12345u;
+			buf[i] = (uint8_t)(x >> 16);
+		}
+		assert_int_equal(e2e_crc8_j1850_update((uint8_t)k, buf, n),
+				 e2e_crc8_update_bitwise((uint8_t)k, 0x1Du, buf, n));
+		assert_int_equal(e2e_crc8h2f_update((uint8_t)k, buf, n),
+				 e2e_crc8_update_bitwise((uint8_t)k, 0x2Fu, buf, n));
+		assert_int_equal(e2e_crc16_ccitt_update((uint16_t)(k * 77u), buf, n),
+				 e2e_crc16_ccitt_update_bitwise((uint16_t)(k * 77u), buf, n));
+	}
+}
+
 /* Flip every bit of a protected frame: the check must fail each time. */
 typedef enum e2e_status (*check_fn)(const void *cfg, const uint8_t *d, size_t n);
 
@@ -603,6 +646,7 @@ int main(int argc, char **argv)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_crc_known_answers),
+		cmocka_unit_test(test_crc_tables_match_bitwise),
 		cmocka_unit_test(test_p1),
 		cmocka_unit_test(test_p2),
 		cmocka_unit_test(test_p5),

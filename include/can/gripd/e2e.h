@@ -34,6 +34,11 @@
 uint8_t e2e_crc8_j1850_update(uint8_t reg, const uint8_t *data, size_t len);
 uint8_t e2e_crc8h2f_update(uint8_t reg, const uint8_t *data, size_t len);
 uint16_t e2e_crc16_ccitt_update(uint16_t reg, const uint8_t *data, size_t len);
+/* The same register updates one bit at a time, as the polynomial defines
+ * them (poly 0x1D: SAE J1850, 0x2F: AUTOSAR CRC8H2F; CRC16 0x1021): the
+ * reference the table-driven updates above are checked against. */
+uint8_t e2e_crc8_update_bitwise(uint8_t reg, uint8_t poly, const uint8_t *data, size_t len);
+uint16_t e2e_crc16_ccitt_update_bitwise(uint16_t reg, const uint8_t *data, size_t len);
 
 uint8_t e2e_crc8_sae_j1850(const uint8_t *data, size_t len);      /* init 0xFF, xorout 0xFF */
 uint8_t e2e_crc8_sae_j1850_zero(const uint8_t *data, size_t len); /* init 0x00, xorout 0x00 */
