@@ -34,7 +34,69 @@ static size_t bytes_needed(const struct dbc_signal *sig)
 	return (end + 7u) / 8u;
 }
 
+/* Byte-wise: the value's bits run through the frame in runs of whole
+ * bytes or less. Value bit 0 sits at frame bit frame_bit(sig, 0); the next
+ * value bits go up within that byte to its bit 7, then on to bit 0 of the
+ * next byte: byte + 1 for Intel, byte - 1 for Motorola (its big-endian
+ * indices fall as the value bits rise, and bit 7 - b%8 rises with them).
+ * So each run is one shift and mask of one byte, the same bits as
+ * frame_bit() names one at a time (test_codec compares both on every
+ * start, length and byte order). */
+static void first_run(const struct dbc_signal *sig, int *ret_byte, int *ret_step, unsigned *ret_bit)
+{
+	unsigned k = frame_bit(sig, 0);
+
+	*ret_byte = (int)(k / 8u);
+	*ret_bit = k % 8u;
+	*ret_step = sig->byte_order == DBC_INTEL ? 1 : -1;
+}
+
 int codec_get_bits(const struct dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *ret_bits)
+{
+	if (bytes_needed(sig) > len)
+		return -EMSGSIZE;
+	uint64_t v = 0;
+	unsigned i = 0, bit;
+	int byte, step;
+
+	first_run(sig, &byte, &step, &bit);
+	while (i < sig->length) {
+		unsigned n = 8u - bit;
+		if (n > sig->length - i)
+			n = sig->length - i;
+		v |= (uint64_t)(((unsigned)data[byte] >> bit) & ((1u << n) - 1u)) << i;
+		i += n;
+		bit = 0;
+		byte += step;
+	}
+	*ret_bits = v;
+	return 0;
+}
+
+int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
+{
+	if (bytes_needed(sig) > len)
+		return -EMSGSIZE;
+	unsigned i = 0, bit;
+	int byte, step;
+
+	first_run(sig, &byte, &step, &bit);
+	while (i < sig->length) {
+		unsigned n = 8u - bit;
+		if (n > sig->length - i)
+			n = sig->length - i;
+		unsigned mask = ((1u << n) - 1u) << bit;
+		unsigned run = (unsigned)((bits >> i) << bit) & mask;
+		data[byte] = (uint8_t)(((unsigned)data[byte] & ~mask) | run);
+		i += n;
+		bit = 0;
+		byte += step;
+	}
+	return 0;
+}
+
+/* One bit at a time, as frame_bit() numbers them: the reference. */
+int codec_get_bits_bitwise(const struct dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *ret_bits)
 {
 	if (bytes_needed(sig) > len)
 		return -EMSGSIZE;
@@ -47,7 +109,7 @@ int codec_get_bits(const struct dbc_signal *sig, const uint8_t *data, size_t len
 	return 0;
 }
 
-int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
+int codec_put_bits_bitwise(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
 {
 	if (bytes_needed(sig) > len)
 		return -EMSGSIZE;

@@ -3,6 +3,7 @@
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <inttypes.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -155,6 +156,49 @@ static void test_bits_round_trip(void **state)
 	}
 }
 
+/* The byte-wise codec_get_bits/codec_put_bits against the bit-wise
+ * reference on every geometry of an 8-byte and a 64-byte frame (every
+ * start bit, every length 1..64, both byte orders, the signal fitting or
+ * not), with random values and random bytes around them: the same bits
+ * read, the same frame written, the same refusals. */
+static void test_bytewise_matches_bitwise(void **state)
+{
+	static const size_t frame_lens[] = {8, DBC_MAX_PAYLOAD};
+	uint8_t a[DBC_MAX_PAYLOAD], b[DBC_MAX_PAYLOAD];
+
+	(void)state;
+	for (unsigned f = 0; f < 2; f++) {
+		size_t len = frame_lens[f];
+		for (unsigned order = 0; order < 2; order++)
+			for (unsigned start = 0; start < 8u * len; start++)
+				for (unsigned n = 1; n <= 64u; n++) {
+					struct dbc_signal s;
+					uint64_t ga = 0, gb = 0, v = next();
+					int ra, rb;
+
+					memset(&s, 0, sizeof(s));
+					s.byte_order = (uint8_t)(order ? DBC_MOTOROLA : DBC_INTEL);
+					s.start_bit = (uint16_t)start;
+					s.length = (uint8_t)n;
+					s.mux_parent = -1;
+					s.factor = 1.0;
+					for (size_t i = 0; i < len; i++)
+						a[i] = b[i] = (uint8_t)next();
+					ra = codec_get_bits(&s, a, len, &ga);
+					rb = codec_get_bits_bitwise(&s, b, len, &gb);
+					assert_int_equal(ra, rb);
+					if (ra == 0 && ga != gb)
+						fail_msg("get: start %u length %u order %u frame %zu: 0x%" PRIx64
+							 " bit-wise 0x%" PRIx64, start, n, order, len, ga, gb);
+					assert_int_equal(codec_put_bits(&s, v, a, len),
+							 codec_put_bits_bitwise(&s, v, b, len));
+					if (memcmp(a, b, len) != 0)
+						fail_msg("put: start %u length %u order %u frame %zu", start, n,
+							 order, len);
+				}
+	}
+}
+
 /* raw → physical → raw is the identity for every factor and offset real
  * files use, and for random ones. */
 static void test_physical_round_trip(void **state)
@@ -292,6 +336,7 @@ static void test_saturation(void **state)
 	assert_int_equal(codec_to_bits(&s64, -9223372036854775808.0, &b), 0);
 	assert_int_equal(b, UINT64_C(0x8000000000000000));
 
+
 	struct dbc_signal f32 = {.length = 32, .value_type = DBC_VALUE_FLOAT32, .factor = 1.0,
 				 .mux_parent = -1, .byte_order = DBC_INTEL};
 	assert_int_equal(codec_to_bits(&f32, 1e39, &b), CODEC_SATURATED);
@@ -359,6 +404,7 @@ int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_bits_round_trip),
+		cmocka_unit_test(test_bytewise_matches_bitwise),
 		cmocka_unit_test(test_physical_round_trip),
 		cmocka_unit_test(test_float_round_trip),
 		cmocka_unit_test(test_rounding),

@@ -26,6 +26,11 @@ int codec_get_bits(const struct dbc_signal *sig, const uint8_t *data, size_t len
  * -EMSGSIZE if the signal's bits lie past len. */
 int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len);
 
+/* The same two one bit at a time (codec_get_bits/codec_put_bits move whole
+ * runs of a byte): the reference test_codec checks them against. */
+int codec_get_bits_bitwise(const struct dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *ret_bits);
+int codec_put_bits_bitwise(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len);
+
 /* Two's-complement sign extension of a length-bit field (1..64). */
 int64_t codec_sign_extend(uint64_t bits, unsigned length);
 
