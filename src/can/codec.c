@@ -230,6 +230,13 @@ int codec_decode(const struct dbc *db, const struct dbc_signal *sig, const uint8
 	return 0;
 }
 
+/* 2^n for n in 0..64, exactly as ldexp(1.0, n) gives it: a power of two
+ * converts to double without rounding, and 2^64 is written out. */
+static double pow2(unsigned n)
+{
+	return n < 64u ? (double)(UINT64_C(1) << n) : 0x1p64;
+}
+
 int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_bits)
 {
 	if (sig->factor == 0.0)
@@ -265,8 +272,8 @@ int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_b
 	if (sig->is_signed) {
 		/* range [-2^(n-1), 2^(n-1) - 1]; both limits are exact doubles or,
 		 * for the maximum beyond 2^53, compared as the next power of two */
-		double lo = -ldexp(1.0, (int)n - 1);
-		double hi_excl = ldexp(1.0, (int)n - 1);
+		double lo = -pow2(n - 1u);
+		double hi_excl = pow2(n - 1u);
 		int64_t v;
 		if (raw < lo) {
 			v = n >= 64u ? INT64_MIN : -((int64_t)1 << (n - 1u));
@@ -281,7 +288,7 @@ int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_b
 		*ret_bits = (uint64_t)v & mask;
 		return sat;
 	}
-	double hi_excl = ldexp(1.0, (int)n);
+	double hi_excl = pow2(n);
 	uint64_t v;
 	if (raw < 0.0) {
 		v = 0;

@@ -336,6 +336,28 @@ static void test_saturation(void **state)
 	assert_int_equal(codec_to_bits(&s64, -9223372036854775808.0, &b), 0);
 	assert_int_equal(b, UINT64_C(0x8000000000000000));
 
+	/* the ends of the raw range at every length, the limits taken from ldexp */
+	for (unsigned n = 1; n <= 64u; n++) {
+		struct dbc_signal u = {.length = (uint8_t)n, .factor = 1.0, .mux_parent = -1,
+				       .byte_order = DBC_INTEL};
+		struct dbc_signal sg = u;
+		uint64_t all = field_mask(n);
+
+		sg.is_signed = true;
+		assert_int_equal(codec_to_bits(&u, ldexp(1.0, (int)n), &b), CODEC_SATURATED);
+		assert_int_equal(b, all);
+		if (n <= 53u) {
+			assert_int_equal(codec_to_bits(&u, ldexp(1.0, (int)n) - 1.0, &b), 0);
+			assert_int_equal(b, all);
+		}
+		assert_int_equal(codec_to_bits(&sg, ldexp(1.0, (int)n - 1), &b), CODEC_SATURATED);
+		assert_int_equal(b, all >> 1);
+		assert_int_equal(codec_to_bits(&sg, -ldexp(1.0, (int)n - 1), &b), 0);
+		assert_int_equal(b, (all >> 1) + 1u);
+		assert_int_equal(codec_to_bits(&sg, -ldexp(1.0, (int)n - 1) - ldexp(1.0, (int)n), &b),
+				 CODEC_SATURATED);
+		assert_int_equal(b, (all >> 1) + 1u);
+	}
 
 	struct dbc_signal f32 = {.length = 32, .value_type = DBC_VALUE_FLOAT32, .factor = 1.0,
 				 .mux_parent = -1, .byte_order = DBC_INTEL};
