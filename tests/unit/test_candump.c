@@ -6,6 +6,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <ctype.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -208,6 +209,37 @@ static void test_nul_bytes(void **state)
 	assert_int_equal(candump_parse(if_nul, sizeof(if_nul) - 1, &f, &e), -EINVAL);
 	assert_int_equal(e.column, 14);
 	assert_non_null(strstr(e.msg, "byte 0x00 in the interface name"));
+}
+
+/* Every byte value in a data digit's place and in an id digit's place:
+ * the hex digits (0-9, A-F, a-f, by <ctype.h>'s isxdigit in the C locale)
+ * read as their value, every other byte refused. */
+static void test_every_byte_as_hex_digit(void **state)
+{
+	struct candump_line f;
+	struct diag e;
+	unsigned c;
+
+	(void)state;
+	for (c = 0; c < 256u; c++) {
+		char data_line[] = "(1.000000) can0 123#A?";
+		char id_line[] = "(1.000000) can0 12?#00";
+		unsigned v = c <= '9' ? c - '0' : (c | 0x20u) - 'a' + 10u;
+		int hex = isxdigit((int)c) != 0;
+
+		data_line[21] = (char)c;
+		id_line[18] = (char)c;
+		if (hex) {
+			assert_int_equal(candump_parse(data_line, sizeof(data_line) - 1, &f, &e), 0);
+			assert_int_equal(f.frame.len, 1);
+			assert_int_equal(f.frame.data[0], 0xA0u | v);
+			assert_int_equal(candump_parse(id_line, sizeof(id_line) - 1, &f, &e), 0);
+			assert_int_equal(f.frame.id, 0x120u | v);
+		} else {
+			assert_true(candump_parse(data_line, sizeof(data_line) - 1, &f, &e) < 0);
+			assert_true(candump_parse(id_line, sizeof(id_line) - 1, &f, &e) < 0);
+		}
+	}
 }
 
 static void test_format_rejects(void **state)
@@ -502,6 +534,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_fd_64),
 		cmocka_unit_test(test_errors),
 		cmocka_unit_test(test_nul_bytes),
+		cmocka_unit_test(test_every_byte_as_hex_digit),
 		cmocka_unit_test(test_format_rejects),
 		cmocka_unit_test(test_random_roundtrip),
 		cmocka_unit_test(test_mutations),
