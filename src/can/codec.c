@@ -34,7 +34,69 @@ static size_t bytes_needed(const struct dbc_signal *sig)
 	return (end + 7u) / 8u;
 }
 
+/* Byte-wise: the value's bits run through the frame in runs of whole
+ * bytes or less. Value bit 0 sits at frame bit frame_bit(sig, 0); the next
+ * value bits go up within that byte to its bit 7, then on to bit 0 of the
+ * next byte: byte + 1 for Intel, byte - 1 for Motorola (its big-endian
+ * indices fall as the value bits rise, and bit 7 - b%8 rises with them).
+ * So each run is one shift and mask of one byte, the same bits as
+ * frame_bit() names one at a time (test_codec compares both on every
+ * start, length and byte order). */
+static void first_run(const struct dbc_signal *sig, int *ret_byte, int *ret_step, unsigned *ret_bit)
+{
+	unsigned k = frame_bit(sig, 0);
+
+	*ret_byte = (int)(k / 8u);
+	*ret_bit = k % 8u;
+	*ret_step = sig->byte_order == DBC_INTEL ? 1 : -1;
+}
+
 int codec_get_bits(const struct dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *ret_bits)
+{
+	if (bytes_needed(sig) > len)
+		return -EMSGSIZE;
+	uint64_t v = 0;
+	unsigned i = 0, bit;
+	int byte, step;
+
+	first_run(sig, &byte, &step, &bit);
+	while (i < sig->length) {
+		unsigned n = 8u - bit;
+		if (n > sig->length - i)
+			n = sig->length - i;
+		v |= (uint64_t)(((unsigned)data[byte] >> bit) & ((1u << n) - 1u)) << i;
+		i += n;
+		bit = 0;
+		byte += step;
+	}
+	*ret_bits = v;
+	return 0;
+}
+
+int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
+{
+	if (bytes_needed(sig) > len)
+		return -EMSGSIZE;
+	unsigned i = 0, bit;
+	int byte, step;
+
+	first_run(sig, &byte, &step, &bit);
+	while (i < sig->length) {
+		unsigned n = 8u - bit;
+		if (n > sig->length - i)
+			n = sig->length - i;
+		unsigned mask = ((1u << n) - 1u) << bit;
+		unsigned run = (unsigned)((bits >> i) << bit) & mask;
+		data[byte] = (uint8_t)(((unsigned)data[byte] & ~mask) | run);
+		i += n;
+		bit = 0;
+		byte += step;
+	}
+	return 0;
+}
+
+/* One bit at a time, as frame_bit() numbers them: the reference. */
+int codec_get_bits_bitwise(const struct dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *ret_bits)
 {
 	if (bytes_needed(sig) > len)
 		return -EMSGSIZE;
@@ -47,7 +109,7 @@ int codec_get_bits(const struct dbc_signal *sig, const uint8_t *data, size_t len
 	return 0;
 }
 
-int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
+int codec_put_bits_bitwise(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
 {
 	if (bytes_needed(sig) > len)
 		return -EMSGSIZE;
@@ -168,6 +230,13 @@ int codec_decode(const struct dbc *db, const struct dbc_signal *sig, const uint8
 	return 0;
 }
 
+/* 2^n for n in 0..64, exactly as ldexp(1.0, n) gives it: a power of two
+ * converts to double without rounding, and 2^64 is written out. */
+static double pow2(unsigned n)
+{
+	return n < 64u ? (double)(UINT64_C(1) << n) : 0x1p64;
+}
+
 int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_bits)
 {
 	if (sig->factor == 0.0)
@@ -203,8 +272,8 @@ int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_b
 	if (sig->is_signed) {
 		/* range [-2^(n-1), 2^(n-1) - 1]; both limits are exact doubles or,
 		 * for the maximum beyond 2^53, compared as the next power of two */
-		double lo = -ldexp(1.0, (int)n - 1);
-		double hi_excl = ldexp(1.0, (int)n - 1);
+		double lo = -pow2(n - 1u);
+		double hi_excl = pow2(n - 1u);
 		int64_t v;
 		if (raw < lo) {
 			v = n >= 64u ? INT64_MIN : -((int64_t)1 << (n - 1u));
@@ -219,7 +288,7 @@ int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_b
 		*ret_bits = (uint64_t)v & mask;
 		return sat;
 	}
-	double hi_excl = ldexp(1.0, (int)n);
+	double hi_excl = pow2(n);
 	uint64_t v;
 	if (raw < 0.0) {
 		v = 0;
