@@ -148,7 +148,9 @@ static void log_saturations(const struct service *s, const struct service_out *o
 	}
 }
 
-/* "LOG:LINE: " in offline mode (the line being fed), "" live. */
+/* "LOG:LINE: " in offline mode (the line being fed), "" live: formatted
+ * only for a line that is logged, not for every frame. */
+#define WHERE_MAX (CONFIG_PATH_MAX + 32)
 static const char *frame_where(const struct daemon *d, char *buf, size_t size)
 {
 	if (d->input_line == 0 || d->input_name == NULL)
@@ -170,7 +172,7 @@ static const char *message_name(struct daemon *d, const struct canframe *f)
 
 /* An error frame: bus-off warned, others noticed (at most a burst of each). */
 static void log_error_frame(struct daemon *d, const struct canframe *f,
-			    const struct service_frame_result *fr, const char *w)
+			    const struct service_frame_result *fr, char wbuf[WHERE_MAX])
 {
 	struct daemon_service_totals t;
 	bool announce;
@@ -180,18 +182,19 @@ static void log_error_frame(struct daemon *d, const struct canframe *f,
 		if (log_burst_ok(t.bus_off, &announce))
 			log_msg(LOG_WARNING, announce ? "further bus-off reports are only counted"
 					: "%sbus-off reported at " FRAME_TS_FMT " (error frame " FRAME_ID_FMT ")",
-				w, FRAME_TS_ARG(f), 8, f->id | CAN_ERR_FLAG);
+				frame_where(d, wbuf, WHERE_MAX), FRAME_TS_ARG(f), 8, f->id | CAN_ERR_FLAG);
 	} else if (log_burst_ok(t.error_frames, &announce)) {
 		log_msg(LOG_NOTICE, announce ? "further error frames are only counted"
 				: "%sCAN error frame " FRAME_ID_FMT " at " FRAME_TS_FMT " (class 0x%" PRIX32 ")",
-			w, 8, f->id | CAN_ERR_FLAG, FRAME_TS_ARG(f), (uint32_t)(f->id & CAN_ERR_MASK));
+			frame_where(d, wbuf, WHERE_MAX), 8, f->id | CAN_ERR_FLAG, FRAME_TS_ARG(f),
+			(uint32_t)(f->id & CAN_ERR_MASK));
 	}
 }
 
 /* A frame of a supervised message: its rejection, and each value rejected
  * or dumped. */
 static void log_message_frame(struct daemon *d, const struct canframe *f, int64_t t_us,
-			      const struct service_frame_result *fr, const char *w)
+			      const struct service_frame_result *fr, char wbuf[WHERE_MAX])
 {
 	const struct service *s = &daemon_current(d)->service;
 	const struct service_msg *m = &s->msgs[fr->msg];
@@ -206,7 +209,8 @@ static void log_message_frame(struct daemon *d, const struct canframe *f, int64_
 				log_msg(LOG_WARNING, "further rejected frames are only counted");
 			else
 				log_msg(LOG_WARNING, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
-					" rejected: %s (length %u)", w, FRAME_ID_ARG(f), message_name(d, f),
+					" rejected: %s (length %u)", frame_where(d, wbuf, WHERE_MAX), FRAME_ID_ARG(f),
+					message_name(d, f),
 					FRAME_TS_ARG(f), supervise_verdict_name(fr->verdict), (unsigned)f->len);
 		}
 	}
@@ -223,7 +227,8 @@ static void log_message_frame(struct daemon *d, const struct canframe *f, int64_
 					if (name == NULL)
 						name = message_name(d, f);
 					log_msg(LOG_NOTICE, "%sframe " FRAME_ID_FMT " (%s) at " FRAME_TS_FMT
-						": %s value rejected: %s", w, FRAME_ID_ARG(f), name,
+						": %s value rejected: %s", frame_where(d, wbuf, WHERE_MAX),
+						FRAME_ID_ARG(f), name,
 						FRAME_TS_ARG(f), config_sensor_name(ch->input),
 						sensor_verdict_name(v));
 				}
@@ -240,8 +245,7 @@ int daemon_feed(struct daemon *d, const struct canframe *f, int64_t t_us,
 {
 	struct service *s = &daemon_current(d)->service;
 	struct service_frame_result fr;
-	char wbuf[CONFIG_PATH_MAX + 32];
-	const char *w = frame_where(d, wbuf, sizeof(wbuf));
+	char wbuf[WHERE_MAX];
 	bool announce;
 	int n;
 
@@ -249,7 +253,7 @@ int daemon_feed(struct daemon *d, const struct canframe *f, int64_t t_us,
 	d->n.frames_in++;
 
 	if (f->flags & CANFRAME_ERROR) {
-		log_error_frame(d, f, &fr, w);
+		log_error_frame(d, f, &fr, wbuf);
 	} else if (fr.msg < 0) {
 		struct daemon_service_totals t;
 
@@ -257,9 +261,9 @@ int daemon_feed(struct daemon *d, const struct canframe *f, int64_t t_us,
 		if (log_burst_ok(t.unknown_id, &announce))
 			log_msg(LOG_DEBUG, announce ? "further frames of unknown ids are only counted"
 					: "%sframe " FRAME_ID_FMT " at " FRAME_TS_FMT ": id not in the configuration, ignored",
-				w, FRAME_ID_ARG(f), FRAME_TS_ARG(f));
+				frame_where(d, wbuf, WHERE_MAX), FRAME_ID_ARG(f), FRAME_TS_ARG(f));
 	} else {
-		log_message_frame(d, f, t_us, &fr, w);
+		log_message_frame(d, f, t_us, &fr, wbuf);
 	}
 
 	if (d->dump_estimates != NULL && out->stepped)
