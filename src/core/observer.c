@@ -575,7 +575,6 @@ static void fill_output(const struct observer *o, uint32_t status, struct observ
 #define STEADY_STEER_DEV_RAD GD_R(0.02)
 #define LEARN_MIN_VX_MPS GD_R(8.0)     /* below: the kinematic relations are too coarse */
 #define STANDSTILL_MPS GD_R(0.05)      /* every wheel slower than this: standing */
-#define YAW_ZERO_KNOWN_RPS GD_R(0.002) /* the yaw-rate zero known to 0.11 deg/s */
 /* The stiffness is learned once the zeros are known this well (chosen,
  * measured): the scale is slow (its process noise 2e-4 per root second) and
  * gathers left and right turns alike, in which a zero's error has opposite
@@ -588,6 +587,18 @@ static void fill_output(const struct observer *o, uint32_t status, struct observ
  * 0.093 deg (warm medians). */
 #define STIFF_YAW_ZERO_KNOWN_RPS GD_R(0.006)  /* 0.34 deg/s */
 #define STIFF_STEER_ZERO_KNOWN_RAD GD_R(0.02) /* 1.15 deg at the steering wheel */
+/* The steering and ay lines take samples once the yaw-rate zero is known as
+ * well as the stiffness needs it (chosen, measured): its remaining sd is
+ * noise in their samples.  Gated at 0.002 rad/s the chain was yaw zero, then
+ * steering zero, then stiffness, and 60-120 s of ordinary driving rarely
+ * reached the stiffness; at 0.006 (10 random cars, warm medians) the learned
+ * stiffness went from 3.7 / 5.5 % to 1.7 / 3.2 % off the effective value,
+ * the steering zero from 0.060 to 0.037 deg, sine-snow's mu RMSE from 0.119
+ * to 0.094 and the worst beta braking in a corner from 1.34 to 0.43 deg
+ * (the ay zero 0.0054 -> 0.0071 m/s^2).  Without a gate (0.0101, above the
+ * prior's sd) the lines learned the yaw zero's error as their own: steering
+ * zero 0.130 deg, sine-snow 0.200. */
+#define YAW_ZERO_KNOWN_RPS STIFF_YAW_ZERO_KNOWN_RPS
 #define YAW_LINE_MAX_AX_MPS2 GD_R(0.5) /* the yaw line's samples: hardly braking, */
 #define YAW_LINE_MAX_AY_MPS2 GD_R(1.0) /* nearly straight */
 
