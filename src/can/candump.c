@@ -4,6 +4,8 @@
 #include <errno.h>
 #include <stdarg.h>
 #include <string.h>
+#include <sys/types.h>
+#include <unistd.h>
 
 static const char hex_upper[] = "0123456789ABCDEF";
 
@@ -370,33 +372,77 @@ void candump_reader_init(struct candump_reader *r, FILE *f, const char *name)
 	r->name = name;
 	r->line = 0;
 	r->skipped = 0;
-	r->buf[0] = '\0';
+	r->head = 0;
+	r->tail = 0;
+}
+
+/* More of the stream after buf[tail], the part not yet returned moved to
+ * the block's start first (the caller leaves room). Returns the number of
+ * bytes read, 0 at end of file, or -EIO. */
+static ssize_t refill(struct candump_reader *r)
+{
+	size_t keep = r->tail - r->head, room;
+	ssize_t got;
+	int fd = fileno(r->f);
+
+	if (r->head > 0) {
+		memmove(r->buf, r->buf + r->head, keep);
+		r->head = 0;
+		r->tail = keep;
+	}
+	room = sizeof(r->buf) - r->tail;
+	if (fd >= 0) {
+		got = read(fd, r->buf + r->tail, room);
+		if (got < 0)
+			return -EIO; /* EINTR too: a stop signal ends the read, as getc's would */
+	} else {
+		got = (ssize_t)fread(r->buf + r->tail, 1, room, r->f);
+		if (got == 0 && ferror(r->f))
+			return -EIO;
+	}
+	r->tail += (size_t)got;
+	return got;
 }
 
 int candump_read_line(struct candump_reader *r, const char **ret_line, size_t *ret_len)
 {
-	size_t n = 0;
+	size_t scanned = 0, end, n; /* buf[head, head + scanned) holds no line end */
 	bool over = false;
-	int c;
+	const char *nl, *line;
+	ssize_t got;
 
-	c = getc_unlocked(r->f);
-	if (c == EOF)
-		return ferror(r->f) ? -EIO : 0;
-	r->line++;
-	while (c != EOF && c != '\n') {
-		if (n < sizeof(r->buf))
-			r->buf[n++] = (char)c;
-		else
-			over = true; /* past the buffer: drop the rest of the line */
-		c = getc_unlocked(r->f);
+	if (r->head == r->tail) {
+		got = refill(r);
+		if (got <= 0)
+			return got < 0 ? -EIO : 0;
 	}
-	if (ferror(r->f))
-		return -EIO;
-	if (n > 0 && r->buf[n - 1] == '\r')
+	r->line++;
+	for (;;) {
+		nl = memchr(r->buf + r->head + scanned, '\n', r->tail - r->head - scanned);
+		if (nl != NULL)
+			break;
+		scanned = r->tail - r->head;
+		if (scanned > CANDUMP_LINE_MAX + 1u) {
+			/* too long whatever follows ("\r" and all): drop what is read of it */
+			over = true;
+			r->head = r->tail;
+			scanned = 0;
+		}
+		got = refill(r);
+		if (got < 0)
+			return -EIO;
+		if (got == 0)
+			break; /* end of file: the last line has no line end */
+	}
+	end = nl != NULL ? (size_t)(nl - r->buf) : r->tail;
+	line = r->buf + r->head;
+	n = end - r->head;
+	r->head = nl != NULL ? end + 1u : end;
+	if (n > 0 && line[n - 1] == '\r')
 		n--;
 	if (over || n > CANDUMP_LINE_MAX)
 		return -EMSGSIZE;
-	*ret_line = r->buf;
+	*ret_line = line;
 	*ret_len = n;
 	return 1;
 }

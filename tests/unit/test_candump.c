@@ -11,9 +11,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "gripd/candump.h"
+#include "test_rng.h"
 
 static const char *shared_dir;
 
@@ -476,6 +479,155 @@ static void test_reader(void **state)
 	fclose(fp);
 }
 
+/* What candump_read_line must give for text[0, size): the lines split at
+ * '\n', one '\r' before it dropped, too long past CANDUMP_LINE_MAX. */
+struct ref_line {
+	size_t at, len;
+	bool too_long;
+};
+
+static size_t ref_split(const char *text, size_t size, struct ref_line *ret, size_t max)
+{
+	size_t n = 0, at = 0, end;
+
+	while (at < size && n < max) {
+		const char *nl = memchr(text + at, '\n', size - at);
+
+		end = nl != NULL ? (size_t)(nl - text) : size;
+		ret[n].at = at;
+		ret[n].len = end - at;
+		if (ret[n].len > 0 && text[end - 1] == '\r')
+			ret[n].len--;
+		ret[n].too_long = ret[n].len > CANDUMP_LINE_MAX;
+		n++;
+		at = end + 1;
+	}
+	return n;
+}
+
+/* A random log: lines of every length around the limits (empty, one byte
+ * short of CANDUMP_LINE_MAX, at it, one over, several blocks long), with
+ * "\r\n" ends, NUL bytes and no line end at the end of some. */
+static size_t random_log(struct test_rng *rng, char *text, size_t size)
+{
+	static const size_t lens[] = { 0, 1, 45, CANDUMP_LINE_MAX - 1, CANDUMP_LINE_MAX,
+				       CANDUMP_LINE_MAX + 1, CANDUMP_LINE_MAX + 2,
+				       CANDUMP_READ_BLOCK - 1, CANDUMP_READ_BLOCK + 7 };
+	size_t n = 0;
+
+	while (n + 3 * CANDUMP_READ_BLOCK < size) {
+		uint64_t pick = test_rng_u64(rng);
+		size_t len = pick % 8 ? 30 + (size_t)(pick >> 8) % 40 : lens[(pick >> 8) % 9], k;
+
+		for (k = 0; k < len; k++) {
+			uint64_t c = test_rng_u64(rng) % 64;
+
+			text[n++] = c == 0 ? '\0' : c == 1 ? '\r' : (char)('0' + c % 43);
+		}
+		if ((pick >> 16) % 4 == 0)
+			text[n++] = '\r';
+		text[n++] = '\n';
+	}
+	if (test_rng_u64(rng) % 2)
+		text[n++] = 'x'; /* a last line without its line end */
+	return n;
+}
+
+/* Reads fp to its end and checks every line against the reference. */
+static void check_reader(FILE *fp, const char *text, const struct ref_line *ref, size_t n_ref,
+			 const char *how)
+{
+	struct candump_reader *r = malloc(sizeof(*r));
+	const char *line;
+	size_t len, i = 0;
+	int k;
+
+	assert_non_null(r);
+	candump_reader_init(r, fp, "blocks.log");
+	while ((k = candump_read_line(r, &line, &len)) != 0) {
+		assert_true(i < n_ref);
+		if (ref[i].too_long) {
+			assert_int_equal(k, -EMSGSIZE);
+		} else {
+			if (k != 1 || len != ref[i].len || memcmp(line, text + ref[i].at, len) != 0)
+				print_message("%s: line %zu (%zu bytes at %zu) read wrong\n", how, i + 1,
+					      ref[i].len, ref[i].at);
+			assert_int_equal(k, 1);
+			assert_int_equal(len, ref[i].len);
+			assert_memory_equal(line, text + ref[i].at, len);
+		}
+		i++;
+		assert_true(r->line == i);
+	}
+	assert_int_equal(i, n_ref);
+	assert_int_equal(candump_read_line(r, &line, &len), 0); /* and stays at the end */
+	free(r);
+}
+
+/* The block reader against a plain split of the same bytes, from a file,
+ * from a stream without a descriptor (fmemopen: fread) and from a pipe that
+ * the writer fills in random pieces (read returns part lines). */
+static void test_reader_blocks(void **state)
+{
+	enum { LOG_MAX = 12 * CANDUMP_READ_BLOCK, REF_MAX = LOG_MAX };
+	struct test_rng rng = { test_seed("test_reader_blocks", (uint64_t)time(NULL)) };
+	char *text = malloc(LOG_MAX);
+	struct ref_line *ref = malloc(REF_MAX * sizeof(*ref));
+	size_t size, n_ref, n_long = 0, i;
+	int fds[2];
+	pid_t pid;
+	FILE *fp;
+
+	(void)state;
+	assert_non_null(text);
+	assert_non_null(ref);
+	size = random_log(&rng, text, LOG_MAX);
+	n_ref = ref_split(text, size, ref, REF_MAX);
+	for (i = 0; i < n_ref; i++)
+		n_long += ref[i].too_long;
+	print_message("%zu bytes, %zu lines, %zu too long\n", size, n_ref, n_long);
+	assert_true(n_long > 0 && n_long < n_ref);
+
+	fp = tmpfile();
+	assert_non_null(fp);
+	assert_int_equal(fwrite(text, 1, size, fp), size);
+	rewind(fp);
+	check_reader(fp, text, ref, n_ref, "file");
+	fclose(fp);
+
+	fp = fmemopen(text, size, "r");
+	assert_non_null(fp);
+	check_reader(fp, text, ref, n_ref, "fmemopen");
+	fclose(fp);
+
+	assert_int_equal(pipe(fds), 0);
+	pid = fork();
+	assert_true(pid >= 0);
+	if (pid == 0) {
+		size_t at = 0;
+
+		close(fds[0]);
+		while (at < size) {
+			size_t piece = 1 + (size_t)(test_rng_u64(&rng) % 700);
+
+			if (piece > size - at)
+				piece = size - at;
+			if (write(fds[1], text + at, piece) != (ssize_t)piece)
+				_exit(1);
+			at += piece;
+		}
+		_exit(0);
+	}
+	close(fds[1]);
+	fp = fdopen(fds[0], "r");
+	assert_non_null(fp);
+	check_reader(fp, text, ref, n_ref, "pipe");
+	fclose(fp);
+	waitpid(pid, NULL, 0);
+	free(ref);
+	free(text);
+}
+
 /* Every line of the real RAV4 log parses and formats back byte for byte. */
 static void test_rav4_log(void **state)
 {
@@ -539,6 +691,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_random_roundtrip),
 		cmocka_unit_test(test_mutations),
 		cmocka_unit_test(test_reader),
+		cmocka_unit_test(test_reader_blocks),
 		cmocka_unit_test(test_rav4_log),
 	};
 

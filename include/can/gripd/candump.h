@@ -73,13 +73,25 @@ int candump_line_set(struct candump_line *ret, const struct canframe *f, const c
  * -EINVAL if the line cannot be written (length, id, ...). */
 int candump_format(const struct candump_line *l, char *buf, size_t size);
 
-/* Line reader over a FILE (a file or stdin), fixed buffer, no heap. */
+/* Line reader over a FILE (a file, a pipe or stdin), fixed buffer, no heap.
+ * It reads blocks and splits them into lines itself: a line is returned
+ * where it lies in the block, without a copy. A stream with a descriptor is
+ * read with read(2) on it, which returns what a pipe holds without waiting
+ * for a whole block (fread would), so a replay from a pipe goes on line by
+ * line as before; a stream without one (fmemopen) is read with fread.
+ * Nothing else may read from the stream while the reader does. */
+#define CANDUMP_READ_BLOCK 65536
+_Static_assert(CANDUMP_READ_BLOCK >= 4 * (CANDUMP_LINE_MAX + 2),
+	       "a part line moved to the block's start leaves room to read the rest");
+
 struct candump_reader {
 	FILE *f;
 	const char *name; /* the log's name in diagnostics ("<stdin>"); outlives the reader */
 	uint64_t line;    /* number of the last line read, 1-based */
 	uint64_t skipped; /* lines candump_read_frame skipped */
-	char buf[CANDUMP_LINE_MAX + 1]; /* one more byte tells "too long" apart */
+	size_t head;      /* buf[head, tail): read from the stream, not yet returned */
+	size_t tail;
+	char buf[CANDUMP_READ_BLOCK];
 };
 
 /* name: the log's file name, or "<stdin>"; it must outlive the reader. */
@@ -88,7 +100,8 @@ void candump_reader_init(struct candump_reader *r, FILE *f, const char *name);
 /* The next line, without its line end: returns 1 with *ret_line and *ret_len
  * (valid until the next call), 0 at end of file, -EMSGSIZE for a line
  * longer than CANDUMP_LINE_MAX (the rest of it is consumed, so reading can
- * go on with the next line), -EIO on a read error. */
+ * go on with the next line), -EIO on a read error (an interrupted read
+ * too: a signal that should stop the caller). */
 int candump_read_line(struct candump_reader *r, const char **ret_line, size_t *ret_len);
 
 /* The next line that holds a frame, skipping the lines candump_parse skips
