@@ -51,40 +51,35 @@ static void first_run(const struct dbc_signal *sig, int *ret_byte, int *ret_step
 	*ret_step = sig->byte_order == DBC_INTEL ? 1 : -1;
 }
 
-int codec_get_bits(const struct dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *ret_bits)
+/* The value's length bits from value bit 0 at data[byte] bit bit on, a
+ * run per byte touched, the next byte at byte + step. */
+static uint64_t get_runs(const uint8_t *data, int byte, int step, unsigned bit, unsigned length)
 {
-	if (bytes_needed(sig) > len)
-		return -EMSGSIZE;
 	uint64_t v = 0;
-	unsigned i = 0, bit;
-	int byte, step;
+	unsigned i = 0;
 
-	first_run(sig, &byte, &step, &bit);
-	while (i < sig->length) {
+	while (i < length) {
 		unsigned n = 8u - bit;
-		if (n > sig->length - i)
-			n = sig->length - i;
+		if (n > length - i)
+			n = length - i;
 		v |= (uint64_t)(((unsigned)data[byte] >> bit) & ((1u << n) - 1u)) << i;
 		i += n;
 		bit = 0;
 		byte += step;
 	}
-	*ret_bits = v;
-	return 0;
+	return v;
 }
 
-int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
+/* get_runs' inverse: the low length bits of bits into the same places,
+ * every other bit untouched. */
+static void put_runs(uint8_t *data, int byte, int step, unsigned bit, unsigned length, uint64_t bits)
 {
-	if (bytes_needed(sig) > len)
-		return -EMSGSIZE;
-	unsigned i = 0, bit;
-	int byte, step;
+	unsigned i = 0;
 
-	first_run(sig, &byte, &step, &bit);
-	while (i < sig->length) {
+	while (i < length) {
 		unsigned n = 8u - bit;
-		if (n > sig->length - i)
-			n = sig->length - i;
+		if (n > length - i)
+			n = length - i;
 		unsigned mask = ((1u << n) - 1u) << bit;
 		unsigned run = (unsigned)((bits >> i) << bit) & mask;
 		data[byte] = (uint8_t)(((unsigned)data[byte] & ~mask) | run);
@@ -92,6 +87,29 @@ int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, s
 		bit = 0;
 		byte += step;
 	}
+}
+
+int codec_get_bits(const struct dbc_signal *sig, const uint8_t *data, size_t len, uint64_t *ret_bits)
+{
+	if (bytes_needed(sig) > len)
+		return -EMSGSIZE;
+	unsigned bit;
+	int byte, step;
+
+	first_run(sig, &byte, &step, &bit);
+	*ret_bits = get_runs(data, byte, step, bit, sig->length);
+	return 0;
+}
+
+int codec_put_bits(const struct dbc_signal *sig, uint64_t bits, uint8_t *data, size_t len)
+{
+	if (bytes_needed(sig) > len)
+		return -EMSGSIZE;
+	unsigned bit;
+	int byte, step;
+
+	first_run(sig, &byte, &step, &bit);
+	put_runs(data, byte, step, bit, sig->length, bits);
 	return 0;
 }
 
@@ -237,11 +255,51 @@ static double pow2(unsigned n)
 	return n < 64u ? (double)(UINT64_C(1) << n) : 0x1p64;
 }
 
-int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_bits)
+/* An integer signal's raw range: [lo, hi_excl) as doubles (both exact, the
+ * maximum beyond 2^53 compared as the next power of two), the bits sent
+ * at each end, and the field's mask. */
+static void int_range(const struct dbc_signal *sig, struct codec_int_range *ret)
 {
-	if (sig->factor == 0.0)
+	unsigned n = sig->length;
+
+	ret->is_signed = sig->is_signed;
+	ret->mask = n >= 64u ? UINT64_MAX : (UINT64_C(1) << n) - 1u;
+	if (sig->is_signed) {
+		ret->lo = -pow2(n - 1u);
+		ret->hi_excl = pow2(n - 1u);
+		ret->bits_lo = (uint64_t)(n >= 64u ? INT64_MIN : -((int64_t)1 << (n - 1u))) & ret->mask;
+		ret->bits_hi = (uint64_t)(n >= 64u ? INT64_MAX : ((int64_t)1 << (n - 1u)) - 1) & ret->mask;
+	} else {
+		ret->lo = 0.0;
+		ret->hi_excl = pow2(n);
+		ret->bits_lo = 0;
+		ret->bits_hi = ret->mask;
+	}
+}
+
+/* A raw value to an integer signal's bits: rounded half to even (the
+ * default rounding mode, as Python's round()), saturated to the range. */
+static int int_to_bits(const struct codec_int_range *r, double raw, uint64_t *ret_bits)
+{
+	if (isnan(raw))
 		return -EDOM;
-	double raw = (physical - sig->offset) / sig->factor;
+	raw = nearbyint(raw);
+	if (raw < r->lo) {
+		*ret_bits = r->bits_lo;
+		return CODEC_SATURATED;
+	}
+	if (raw >= r->hi_excl) {
+		*ret_bits = r->bits_hi;
+		return CODEC_SATURATED;
+	}
+	*ret_bits = r->is_signed ? (uint64_t)(int64_t)raw & r->mask : (uint64_t)raw;
+	return 0;
+}
+
+/* A raw value to a float signal's bits: float64 the value itself, float32
+ * rounded to float and saturated to +-FLT_MAX. */
+static int float_to_bits(const struct dbc_signal *sig, double raw, uint64_t *ret_bits)
+{
 	int sat = 0;
 
 	if (sig->value_type == DBC_VALUE_FLOAT64) {
@@ -250,57 +308,32 @@ int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_b
 		*ret_bits = b;
 		return 0;
 	}
-	if (sig->value_type == DBC_VALUE_FLOAT32) {
-		if (raw > (double)FLT_MAX) {
-			raw = (double)FLT_MAX;
-			sat = CODEC_SATURATED;
-		} else if (raw < -(double)FLT_MAX) {
-			raw = -(double)FLT_MAX;
-			sat = CODEC_SATURATED;
-		}
-		float f = (float)raw;
-		uint32_t w;
-		memcpy(&w, &f, sizeof(w));
-		*ret_bits = w;
-		return sat;
-	}
-	if (isnan(raw))
-		return -EDOM;
-	raw = nearbyint(raw); /* ties to even in the default rounding mode, as Python's round() */
-
-	unsigned n = sig->length;
-	if (sig->is_signed) {
-		/* range [-2^(n-1), 2^(n-1) - 1]; both limits are exact doubles or,
-		 * for the maximum beyond 2^53, compared as the next power of two */
-		double lo = -pow2(n - 1u);
-		double hi_excl = pow2(n - 1u);
-		int64_t v;
-		if (raw < lo) {
-			v = n >= 64u ? INT64_MIN : -((int64_t)1 << (n - 1u));
-			sat = CODEC_SATURATED;
-		} else if (raw >= hi_excl) {
-			v = n >= 64u ? INT64_MAX : ((int64_t)1 << (n - 1u)) - 1;
-			sat = CODEC_SATURATED;
-		} else {
-			v = (int64_t)raw;
-		}
-		uint64_t mask = n >= 64u ? UINT64_MAX : (UINT64_C(1) << n) - 1u;
-		*ret_bits = (uint64_t)v & mask;
-		return sat;
-	}
-	double hi_excl = pow2(n);
-	uint64_t v;
-	if (raw < 0.0) {
-		v = 0;
+	if (raw > (double)FLT_MAX) {
+		raw = (double)FLT_MAX;
 		sat = CODEC_SATURATED;
-	} else if (raw >= hi_excl) {
-		v = n >= 64u ? UINT64_MAX : (UINT64_C(1) << n) - 1u;
+	} else if (raw < -(double)FLT_MAX) {
+		raw = -(double)FLT_MAX;
 		sat = CODEC_SATURATED;
-	} else {
-		v = (uint64_t)raw;
 	}
-	*ret_bits = v;
+	float f = (float)raw;
+	uint32_t w;
+	memcpy(&w, &f, sizeof(w));
+	*ret_bits = w;
 	return sat;
+}
+
+int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_bits)
+{
+	struct codec_int_range r;
+
+	if (sig->factor == 0.0)
+		return -EDOM;
+	double raw = (physical - sig->offset) / sig->factor;
+
+	if (sig->value_type != DBC_VALUE_INTEGER)
+		return float_to_bits(sig, raw, ret_bits);
+	int_range(sig, &r);
+	return int_to_bits(&r, raw, ret_bits);
 }
 
 int codec_encode(const struct dbc *db, const struct dbc_signal *sig, double physical, uint8_t *data, size_t len)
@@ -314,4 +347,60 @@ int codec_encode(const struct dbc *db, const struct dbc_signal *sig, double phys
 		return r;
 	int w = codec_put_bits(sig, bits, data, len);
 	return w < 0 ? w : r;
+}
+
+void codec_field_init(struct codec_field *ret, const struct dbc *db, const struct dbc_signal *sig)
+{
+	unsigned bit;
+	int byte, step;
+
+	first_run(sig, &byte, &step, &bit);
+	ret->db = db;
+	ret->sig = sig;
+	ret->msg_len = db->messages[sig->message].length;
+	ret->need = (uint16_t)bytes_needed(sig);
+	ret->byte = (uint16_t)byte;
+	ret->bit = (uint8_t)bit;
+	ret->step = (int8_t)step;
+	int_range(sig, &ret->range);
+}
+
+int codec_field_get(const struct codec_field *fl, const uint8_t *data, size_t len, uint64_t *ret_bits)
+{
+	if (len < fl->msg_len)
+		return -EMSGSIZE;
+	if (fl->sig->mux_parent >= 0) {
+		int r = codec_present(fl->db, fl->sig, data, len);
+		if (r < 0)
+			return r;
+		if (r == 0)
+			return -ENODATA;
+	}
+	if (fl->need > len)
+		return -EMSGSIZE;
+	*ret_bits = get_runs(data, fl->byte, fl->step, fl->bit, fl->sig->length);
+	return 0;
+}
+
+int codec_field_encode(const struct codec_field *fl, double physical, uint8_t *data, size_t len)
+{
+	if (len < fl->msg_len)
+		return -EMSGSIZE;
+	const struct dbc_signal *sig = fl->sig;
+	uint64_t bits;
+	int r;
+
+	if (sig->factor == 0.0)
+		return -EDOM;
+	double raw = (physical - sig->offset) / sig->factor;
+	if (sig->value_type == DBC_VALUE_INTEGER)
+		r = int_to_bits(&fl->range, raw, &bits);
+	else
+		r = float_to_bits(sig, raw, &bits);
+	if (r < 0)
+		return r;
+	if (fl->need > len)
+		return -EMSGSIZE;
+	put_runs(data, fl->byte, fl->step, fl->bit, fl->sig->length, bits);
+	return r;
 }

@@ -73,6 +73,13 @@ int sensor_init(struct sensor_channel *ch, const struct gripd_config *c, enum co
 		if (k < 0)
 			return k;
 	}
+	codec_field_init(&ch->f_sig, db, ch->sig);
+	if (ch->add)
+		codec_field_init(&ch->f_add, db, ch->add);
+	if (ch->sign)
+		codec_field_init(&ch->f_sign, db, ch->sign);
+	if (ch->qual)
+		codec_field_init(&ch->f_qual, db, ch->qual);
 	ch->sign_negative = cc->sign_negative;
 	ch->qualifier_bad = cc->qualifier_bad;
 	ch->scale = cc->scale;
@@ -108,12 +115,12 @@ enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data
 	/* Supervision has checked the length, so the codec cannot fail on it;
 	 * treat any failure as an implausible sample all the same. */
 	if (ch->qual) {
-		if (codec_decode_bits(ch->db, ch->qual, data, len, &bits) < 0)
+		if (codec_field_get(&ch->f_qual, data, len, &bits) < 0)
 			return reject(ch, SENSOR_IMPLAUSIBLE);
 		if (bits == ch->qualifier_bad)
 			return reject(ch, SENSOR_QUALIFIER);
 	}
-	if (codec_decode_bits(ch->db, ch->sig, data, len, &bits) < 0)
+	if (codec_field_get(&ch->f_sig, data, len, &bits) < 0)
 		return reject(ch, SENSOR_IMPLAUSIBLE);
 	raw = codec_raw_value(ch->sig, bits);
 	for (i = 0; i < ch->n_na; i++)
@@ -121,16 +128,16 @@ enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data
 			return reject(ch, SENSOR_NOT_AVAILABLE);
 	phys = codec_physical(ch->sig, bits);
 	if (ch->add) {
-		double add;
+		uint64_t ab;
 
-		if (codec_decode(ch->db, ch->add, data, len, &add) < 0)
+		if (codec_field_get(&ch->f_add, data, len, &ab) < 0)
 			return reject(ch, SENSOR_IMPLAUSIBLE);
-		phys += add;
+		phys += codec_physical(ch->add, ab);
 	}
 	if (ch->sign) {
 		uint64_t sb;
 
-		if (codec_decode_bits(ch->db, ch->sign, data, len, &sb) < 0)
+		if (codec_field_get(&ch->f_sign, data, len, &sb) < 0)
 			return reject(ch, SENSOR_IMPLAUSIBLE);
 		if (sb == ch->sign_negative)
 			phys = -phys;

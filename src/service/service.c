@@ -294,6 +294,8 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 						       config_estimate_name((enum config_estimate)e));
 			}
 			o->sig[e] = sig;
+			codec_field_init(&o->field[e], db, sig);
+			o->carried[o->n_carried++] = (uint8_t)e;
 		}
 	}
 	s->n_outputs = c->n_outputs;
@@ -505,7 +507,7 @@ static double estimate_si(const struct observer_output *est, const struct observ
 static void emit(struct service *s, const struct observer_output *est, uint32_t status,
 		 int64_t t_us, struct service_out *ret)
 {
-	int i, e;
+	int i, c;
 
 	/* The sensor zeros as learned so far (a held frame too: they move slowly). */
 	observer_learned_get(&s->obs, &ret->learned);
@@ -519,14 +521,12 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 		f->id = o->id;
 		f->flags = (uint8_t)((o->extended ? CANFRAME_EXTENDED : 0u) | (o->fd ? CANFRAME_FD : 0u));
 		f->len = o->length;
-		for (e = 0; e < CONFIG_EST_X_MAX; e++) {
+		for (c = 0; c < o->n_carried; c++) {
+			int e = o->carried[c], k;
 			double phys;
-			int k;
 
-			if (!o->sig[e])
-				continue;
 			phys = (estimate_si(est, &ret->learned, status, e) - o->si_offset[e]) / o->si_scale[e];
-			k = codec_encode(s->out_dbc, o->sig[e], phys, f->data, f->len);
+			k = codec_field_encode(&o->field[e], phys, f->data, f->len);
 			if (k == CODEC_SATURATED) {
 				s->n.encode_saturated++;
 				if (o->saturated[e]++ == 0)

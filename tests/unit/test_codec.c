@@ -422,6 +422,82 @@ static void test_message_round_trip(void **state)
 	assert_memory_equal(shortf, same, 7);
 }
 
+/* codec_field_get/codec_field_encode against codec_decode_bits/codec_encode
+ * on every geometry of an 8- and a 64-byte message (start bit, length 1..64,
+ * byte order), with random value types, scales, values (in range, outside,
+ * NaN) and buffer lengths (short of the message, of the signal, whole):
+ * the same returns, bits and frames. */
+static void test_field_matches_codec(void **state)
+{
+	static const size_t frame_lens[] = {8, DBC_MAX_PAYLOAD};
+	static const double factors[] = {1.0, 0.1, 5.0, -0.5, 0.03589};
+	uint8_t a[DBC_MAX_PAYLOAD], b[DBC_MAX_PAYLOAD];
+	unsigned compared = 0;
+
+	(void)state;
+	memset(&db, 0, sizeof(db));
+	db.n_messages = 1;
+	db.n_signals = 1;
+	for (unsigned f = 0; f < 2; f++) {
+		size_t len = frame_lens[f];
+		for (unsigned order = 0; order < 2; order++)
+			for (unsigned start = 0; start < 8u * len; start++)
+				for (unsigned n = 1; n <= 64u; n++) {
+					struct dbc_signal *s = &db.signals[0];
+					struct codec_field fl;
+					uint64_t ga = 0, gb = 0;
+					size_t msg_len = below(4) ? len : 1u + below((unsigned)len), use;
+					double phys;
+					int ra, rb;
+
+					memset(s, 0, sizeof(*s));
+					s->byte_order = (uint8_t)(order ? DBC_MOTOROLA : DBC_INTEL);
+					s->start_bit = (uint16_t)start;
+					s->length = (uint8_t)n;
+					s->is_signed = below(2) != 0;
+					s->mux_parent = -1;
+					s->factor = factors[below(5)];
+					s->offset = below(2) ? 0.0 : -18.375;
+					s->value_type = DBC_VALUE_INTEGER;
+					if (n == 32 && below(2))
+						s->value_type = DBC_VALUE_FLOAT32;
+					if (n == 64 && below(2))
+						s->value_type = DBC_VALUE_FLOAT64;
+					db.messages[0].length = (uint8_t)msg_len;
+					codec_field_init(&fl, &db, s);
+					switch (below(4)) {
+					case 0: use = msg_len - 1u; break;
+					case 1: use = len; break;
+					default: use = msg_len; break;
+					}
+					for (size_t i = 0; i < len; i++)
+						a[i] = b[i] = (uint8_t)next();
+					ra = codec_field_get(&fl, a, use, &ga);
+					rb = codec_decode_bits(&db, s, b, use, &gb);
+					assert_int_equal(ra, rb);
+					if (ra == 0 && ga != gb)
+						fail_msg("get: start %u length %u order %u message %zu", start, n,
+							 order, msg_len);
+					switch (below(8)) {
+					case 0: phys = NAN; break;
+					case 1: phys = 1e30 * (below(2) ? 1.0 : -1.0); break;
+					default:
+						phys = codec_physical(s, next() & field_mask(n)) +
+						       s->factor * ((double)below(100) - 50.0) / 99.0;
+						break;
+					}
+					ra = codec_field_encode(&fl, phys, a, use);
+					rb = codec_encode(&db, s, phys, b, use);
+					assert_int_equal(ra, rb);
+					if (memcmp(a, b, len) != 0)
+						fail_msg("encode %.17g: start %u length %u order %u message %zu",
+							 phys, start, n, order, msg_len);
+					compared++;
+				}
+	}
+	print_message("%u signals compared\n", compared);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -432,6 +508,7 @@ int main(void)
 		cmocka_unit_test(test_rounding),
 		cmocka_unit_test(test_saturation),
 		cmocka_unit_test(test_message_round_trip),
+		cmocka_unit_test(test_field_matches_codec),
 	};
 	return cmocka_run_group_tests(tests, setup_seed, NULL);
 }

@@ -73,4 +73,38 @@ int codec_to_bits(const struct dbc_signal *sig, double physical, uint64_t *ret_b
  * multiplexer's value too. */
 int codec_encode(const struct dbc *db, const struct dbc_signal *sig, double physical, uint8_t *data, size_t len);
 
+/* A signal's place in its message worked out once, for the steady loop
+ * (the service decodes and encodes the same signals frame after frame):
+ * codec_field_get and codec_field_encode give the same bits, data and
+ * returns as codec_decode_bits and codec_encode on the same signal
+ * (test_codec compares them), without finding the message's length and the
+ * first byte and bit of the signal on each call. db and sig outlive it. */
+/* An integer signal's raw range, for encoding (codec_field). */
+struct codec_int_range {
+	double lo, hi_excl;       /* raw values in [lo, hi_excl) are sent as they are */
+	uint64_t bits_lo, bits_hi; /* the bits sent below and above */
+	uint64_t mask;            /* the field's bits */
+	bool is_signed;
+};
+
+struct codec_field {
+	const struct dbc *db;
+	const struct dbc_signal *sig;
+	uint16_t msg_len; /* bytes: a shorter frame is -EMSGSIZE */
+	uint16_t need;    /* one past the last byte the signal touches */
+	uint16_t byte;    /* where value bit 0 is: byte, bit (0 = least significant) */
+	uint8_t bit;
+	int8_t step;      /* the byte of the next run of bits: +1 Intel, -1 Motorola */
+	struct codec_int_range range; /* integer signals */
+};
+
+/* sig must be one of db's signals. */
+void codec_field_init(struct codec_field *ret, const struct dbc *db, const struct dbc_signal *sig);
+
+/* As codec_decode_bits(fl->db, fl->sig, ...). */
+int codec_field_get(const struct codec_field *fl, const uint8_t *data, size_t len, uint64_t *ret_bits);
+
+/* As codec_encode(fl->db, fl->sig, ...). */
+int codec_field_encode(const struct codec_field *fl, double physical, uint8_t *data, size_t len);
+
 #endif

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "gripd/codec.h"
 #include "gripd/config.h"
 
 struct dbc;
@@ -54,6 +55,7 @@ struct sensor_channel {
 	const struct dbc_signal *add;     /* AddSignal= or NULL */
 	const struct dbc_signal *sign;    /* SignSignal= or NULL */
 	const struct dbc_signal *qual;    /* Qualifier= or NULL */
+	struct codec_field f_sig, f_add, f_sign, f_qual; /* where each of them is in the frame */
 	uint8_t sign_negative;
 	uint64_t qualifier_bad;
 	double scale, offset;

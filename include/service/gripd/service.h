@@ -7,6 +7,7 @@
 #include <stdint.h>
 
 #include "gripd/canframe.h"
+#include "gripd/codec.h"
 #include "gripd/config.h"
 #include "gripd/consist.h"
 #include "gripd/sensor.h"
@@ -115,6 +116,7 @@ struct service_out {
 	uint64_t first_saturated[SERVICE_OUT_MAX];
 };
 _Static_assert(CONFIG_EST_X_MAX <= 64, "first_saturated holds a bit per estimate");
+_Static_assert(CONFIG_EST_X_MAX <= UINT8_MAX, "service_output.carried holds estimate indices");
 
 /* What service_on_frame did with one frame. */
 struct service_frame_result {
@@ -150,6 +152,9 @@ struct service_output {
 	uint8_t data_id;
 	uint8_t counter;                          /* alive counter of the next frame, 0..15 */
 	const struct dbc_signal *sig[CONFIG_EST_X_MAX]; /* NULL: not carried */
+	struct codec_field field[CONFIG_EST_X_MAX];   /* where sig[e] goes in the frame */
+	int n_carried;
+	uint8_t carried[CONFIG_EST_X_MAX];         /* the estimates with a signal, in order */
 	double si_scale[CONFIG_EST_X_MAX];        /* SI = physical * si_scale + si_offset */
 	double si_offset[CONFIG_EST_X_MAX];
 	uint32_t saturated[CONFIG_EST_X_MAX];     /* values clamped to each signal's field */
