@@ -74,27 +74,32 @@ static struct shown show_byte(char c)
 #define COL(i) ((uint32_t)(i) + 1u)
 
 /* Payload hex pairs from s[*pos] up to the first byte that is not a hex
- * digit; stores at most max bytes. */
+ * digit; stores at most max bytes. The run of digits is measured first and
+ * then converted a pair at a time; the errors are those of a walk pair by
+ * pair: at the first pair past max bytes, else at a digit without its
+ * second. */
 static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsigned max,
 		      const char *kind, unsigned *ret_len, struct diag *err)
 {
-	size_t i = *pos;
-	unsigned len = 0;
+	size_t start = *pos, end = start, i;
+	unsigned len, k;
 
-	while (i < n && hex_val(s[i]) >= 0) {
+	while (end < n && hex_plus1[(unsigned char)s[end]])
+		end++;
+	len = (unsigned)((end - start) / 2u);
+	if (len > max)
+		return fail(err, -ERANGE, COL(start + 2u * max), "%s frame longer than %u bytes", kind, max);
+	if ((end - start) % 2u) {
+		i = end - 1u; /* the digit without its second */
 		if (i + 1 >= n)
 			return fail(err, -EINVAL, COL(i + 1),
 				    "odd number of hex digits: expected a second digit of byte %u", len);
-		if (hex_val(s[i + 1]) < 0)
-			return fail(err, -EINVAL, COL(i + 1),
-				    "expected the second hex digit of byte %u, got %s", len,
-				    printable(s[i + 1]));
-		if (len >= max)
-			return fail(err, -ERANGE, COL(i), "%s frame longer than %u bytes", kind, max);
-		data[len++] = (uint8_t)(hex_val(s[i]) << 4 | hex_val(s[i + 1]));
-		i += 2;
+		return fail(err, -EINVAL, COL(i + 1),
+			    "expected the second hex digit of byte %u, got %s", len, printable(s[i + 1]));
 	}
-	*pos = i;
+	for (k = 0, i = start; k < len; k++, i += 2)
+		data[k] = (uint8_t)(hex_val(s[i]) << 4 | hex_val(s[i + 1]));
+	*pos = end;
 	*ret_len = len;
 	return 0;
 }
@@ -258,6 +263,14 @@ int candump_parse(const char *s, size_t n, struct candump_line *ret, struct diag
 	return 0;
 }
 
+/* Two upper-case hex digits of a byte, by a lookup: a frame's data is
+ * most of its line. */
+static void put_byte(char *p, uint8_t v)
+{
+	p[0] = hex_upper[v >> 4];
+	p[1] = hex_upper[v & 0xFu];
+}
+
 static size_t put_hex(char *p, uint32_t v, unsigned digits)
 {
 	unsigned k;
@@ -300,7 +313,8 @@ int candump_format(const struct candump_line *l, char *buf, size_t size)
 	const struct canframe *f = &l->frame;
 	bool extended = f->flags & CANFRAME_EXTENDED, error = f->flags & CANFRAME_ERROR;
 	bool fd = f->flags & CANFRAME_FD, remote = f->flags & CANFRAME_REMOTE;
-	char tmp[CANDUMP_TEXT_MAX];
+	char spare[CANDUMP_TEXT_MAX];
+	char *tmp = size >= CANDUMP_TEXT_MAX ? buf : spare; /* buf untouched on -ENOSPC */
 	size_t n = 0, iflen;
 	unsigned k, nibble;
 
@@ -348,8 +362,8 @@ int candump_format(const struct candump_line *l, char *buf, size_t size)
 		if (f->len)
 			tmp[n++] = (char)('0' + f->len);
 	} else {
-		for (k = 0; k < f->len; k++)
-			n += put_hex(tmp + n, f->data[k], 2);
+		for (k = 0; k < f->len; k++, n += 2)
+			put_byte(tmp + n, f->data[k]);
 		if (f->len8_dlc) {
 			tmp[n++] = '_';
 			tmp[n++] = hex_upper[f->len8_dlc];
@@ -361,7 +375,8 @@ int candump_format(const struct candump_line *l, char *buf, size_t size)
 	}
 	if (n + 1 > size)
 		return -ENOSPC;
-	memcpy(buf, tmp, n);
+	if (tmp != buf)
+		memcpy(buf, tmp, n);
 	buf[n] = '\0';
 	return (int)n;
 }

@@ -139,6 +139,8 @@ static void log_saturations(const struct service *s, const struct service_out *o
 	for (i = 0; i < out->n && i < s->n_outputs; i++) {
 		const struct canframe *f = &out->frames[i];
 
+		if (out->first_saturated[i] == 0)
+			continue; /* nearly always: a look at each bit costs more than the rest of the frame */
 		for (e = 0; e < CONFIG_EST_X_MAX; e++)
 			if ((out->first_saturated[i] >> e) & 1u)
 				log_msg(LOG_NOTICE, "signal %s of %s at " FRAME_TS_FMT ": %s outside the "

@@ -71,30 +71,37 @@ static void catch_signals(void)
 	sigaction(SIGUSR1, &sa, NULL);
 }
 
+/* The frames of one call as candump lines, one write for them all. */
 static int write_out(struct daemon *d, FILE *out, const struct service_out *o, uint64_t ts_us,
 		     uint8_t sec_digits, struct offline_tally *tl)
 {
-	const char *ifname = daemon_current(d)->config.if_output;
-	int i;
+	static char text[SERVICE_OUT_MAX * CANDUMP_TEXT_MAX];
+	struct candump_line l;
+	size_t n = 0;
+	int i, k = 0;
 
-	if (o->n > 0) {
-		tl->sets++;
-		tl->sets_valid += (o->status & SERVICE_STATUS_VALID) != 0;
-		tl->sets_mu_obs += (o->status & SERVICE_STATUS_MU_OBSERVABLE) != 0;
-	}
+	if (o->n <= 0)
+		return 0;
+	tl->sets++;
+	tl->sets_valid += (o->status & SERVICE_STATUS_VALID) != 0;
+	tl->sets_mu_obs += (o->status & SERVICE_STATUS_MU_OBSERVABLE) != 0;
 
-	for (i = 0; i < o->n; i++) {
-		struct candump_line l;
-		int r = candump_line_set(&l, &o->frames[i], ifname);
-
+	k = candump_line_set(&l, &o->frames[0], daemon_current(d)->config.if_output);
+	l.sec_digits = sec_digits;
+	for (i = 0; i < o->n && k >= 0; i++) {
+		l.frame = o->frames[i];
 		l.frame.time_us = ts_us;
-		l.sec_digits = sec_digits;
-		if (r < 0 || candump_write(out, &l) < 0) {
-			log_msg(LOG_ERR, "writing %s failed: %s",
-				strcmp(d->opt.output_path, "-") == 0 ? "standard output" : d->opt.output_path,
-				strerror(errno));
-			return -EIO;
+		k = candump_format(&l, text + n, sizeof(text) - n);
+		if (k >= 0) {
+			n += (size_t)k;
+			text[n++] = '\n';
 		}
+	}
+	if (k < 0 || fwrite(text, 1, n, out) != n) {
+		log_msg(LOG_ERR, "writing %s failed: %s",
+			strcmp(d->opt.output_path, "-") == 0 ? "standard output" : d->opt.output_path,
+			strerror(errno));
+		return -EIO;
 	}
 	return 0;
 }
