@@ -3,6 +3,12 @@
 # and in float, runs gripd-bench (median and worst time, footprint) in each,
 # and counts the instructions per step under callgrind: a run of N steps minus
 # a run of 0 steps (same set-up: inputs, init, one warm-up pass), divided by N.
+# Then the whole offline path in double: gripd's instructions per filter step
+# on the real RAV4 minute (callgrind over the whole program, start-up
+# included, divided by the estimate sets it writes; when the shared data is
+# there: $GRIPD_SHARED_DIR, else ../shared beside the checkout), and its
+# frames per second on a long gripsim log (the median of 5 runs, the five
+# shown). Figures only: no time decides anything.
 # Usage: scripts/bench.sh [build-root]   (default: ./build-bench)
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,7 +33,9 @@ for real in double float; do
 	dir=$root/$real
 	cmake -S "$top" -B "$dir" ${GRIPD_SHARED_DIR:+-DGRIPD_SHARED_DIR=$GRIPD_SHARED_DIR} -DCMAKE_BUILD_TYPE=Release -DGRIPD_REAL=$real -DGRIPD_WERROR=ON \
 		-DGRIPD_BUILD_TESTS=OFF >"$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
-	cmake --build "$dir" -j "$jobs" --target gripd-bench >"$dir.build.log" 2>&1 ||
+	targets=(gripd-bench)
+	[ "$real" = double ] && targets+=(gripd gripsim)
+	cmake --build "$dir" -j "$jobs" --target "${targets[@]}" >"$dir.build.log" 2>&1 ||
 		{ tail -n 50 "$dir.build.log"; exit 1; }
 	echo "=== $real ==="
 	"$dir/src/tools/gripd-bench"
@@ -36,3 +44,54 @@ for real in double float; do
 	echo "  callgrind: $(( (full - base) / steps )) instructions per step" \
 		"(($full - $base) / $steps steps)"
 done
+
+# --- the offline path (double) ---
+dir=$root/double
+gripd=$dir/src/daemon/gripd
+gripsim=$dir/sim/gripsim
+shared=${GRIPD_SHARED_DIR:-$top/../shared}
+rav4=$shared/data/toyota_rav4_2017
+echo "=== offline (double) ==="
+
+# "N frames in, M estimate sets out" of gripd's summary line
+summary_field() { # $1: the summary line, $2: "frames in" or "estimate sets"
+	sed -n "s/.*: \([0-9]*\) $2.*/\1/p; s/.* \([0-9]*\) $2 .*/\1/p" <<<"$1" | head -n 1
+}
+
+if [ -f "$rav4/comma2k19_rav4_2018-08-02_seg40_can0.log" ]; then
+	args=(--config "$top/conf/toyota-rav4.conf" --dbc-input "$rav4/toyota_new_mc_pt_generated.dbc"
+	      --dbc-output "$top/dbc/gripd.dbc" --input "$rav4/comma2k19_rav4_2018-08-02_seg40_can0.log"
+	      --output /dev/null)
+	line=$("$gripd" "${args[@]}" 2>&1 | grep 'estimate sets out' || true)
+	sets=$(summary_field "$line" "estimate sets")
+	out=$(mktemp)
+	valgrind --tool=callgrind --callgrind-out-file="$out" "$gripd" "${args[@]}" --quiet >/dev/null 2>&1
+	total=$(sed -n 's/^totals: *//p; s/^summary: *//p' "$out" | head -n 1)
+	echo "  the RAV4 minute: $(( total / sets )) instructions per filter step for the whole" \
+		"program ($total / $sets estimate sets, $(summary_field "$line" "frames in") frames)"
+	if command -v callgrind_annotate >/dev/null; then
+		echo "  where they go (inclusive, per filter step):"
+		callgrind_annotate --inclusive=yes "$out" 2>/dev/null |
+			grep -E '[?]:(offline_run|candump_read_line|candump_parse|daemon_feed|service_on_frame|observer_step|emit|sensor_sample|write_out[.a-z0-9]*|service_next_deadline|daemon_load) ' |
+			awk -v sets="$sets" '{ n = $1; gsub(",", "", n); f = $0; sub(/.*[?]:/, "", f); sub(/ .*/, "", f);
+				printf "    %-24s %8d\n", f, n / sets }'
+	fi
+	rm -f "$out"
+else
+	echo "  the RAV4 minute: no shared data at $rav4 (set GRIPD_SHARED_DIR)"
+fi
+
+log=$root/chicane60-warm600.log
+[ -s "$log" ] || "$gripsim" --scenario chicane60 --warmup 600 --log "$log"
+times=()
+for run in 1 2 3 4 5; do
+	start=$(date +%s%N)
+	line=$("$gripd" --config "$top/conf/gripd-sim.conf" --input "$log" --output /dev/null 2>&1 |
+		grep 'estimate sets out' || true)
+	times+=($(( $(date +%s%N) - start )))
+done
+frames=$(summary_field "$line" "frames in")
+median=$(printf '%s\n' "${times[@]}" | sort -n | sed -n 3p)
+echo "  a long gripsim log (chicane60 after 600 s of warm-up, $frames frames):" \
+	"$(awk -v f="$frames" -v t="$median" 'BEGIN { printf "%.2f", f / (t * 1e-9) / 1e6 }') M frames/s" \
+	"(median of 5 runs; $(printf '%s\n' "${times[@]}" | awk '{ printf "%s%.3f", (NR > 1 ? " " : ""), $1 * 1e-9 }') s)"
