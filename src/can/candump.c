@@ -74,32 +74,32 @@ static struct shown show_byte(char c)
 #define COL(i) ((uint32_t)(i) + 1u)
 
 /* Payload hex pairs from s[*pos] up to the first byte that is not a hex
- * digit; stores at most max bytes. The run of digits is measured first and
- * then converted a pair at a time; the errors are those of a walk pair by
+ * digit; stores at most max bytes. The errors are those of a walk pair by
  * pair: at the first pair past max bytes, else at a digit without its
  * second. */
 static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsigned max,
 		      const char *kind, unsigned *ret_len, struct diag *err)
 {
-	size_t start = *pos, end = start, i;
-	unsigned len, k;
+	size_t start = *pos, i = start;
+	unsigned len = 0, hi, lo;
 
-	while (end < n && hex_plus1[(unsigned char)s[end]])
-		end++;
-	len = (unsigned)((end - start) / 2u);
+	while (i + 1 < n && (hi = hex_plus1[(unsigned char)s[i]]) != 0 &&
+	       (lo = hex_plus1[(unsigned char)s[i + 1]]) != 0) {
+		if (len < max)
+			data[len] = (uint8_t)((hi - 1u) << 4 | (lo - 1u));
+		len++;
+		i += 2;
+	}
 	if (len > max)
 		return fail(err, -ERANGE, COL(start + 2u * max), "%s frame longer than %u bytes", kind, max);
-	if ((end - start) % 2u) {
-		i = end - 1u; /* the digit without its second */
+	if (i < n && hex_plus1[(unsigned char)s[i]]) { /* a digit without its second */
 		if (i + 1 >= n)
 			return fail(err, -EINVAL, COL(i + 1),
 				    "odd number of hex digits: expected a second digit of byte %u", len);
 		return fail(err, -EINVAL, COL(i + 1),
 			    "expected the second hex digit of byte %u, got %s", len, printable(s[i + 1]));
 	}
-	for (k = 0, i = start; k < len; k++, i += 2)
-		data[k] = (uint8_t)(hex_val(s[i]) << 4 | hex_val(s[i + 1]));
-	*pos = end;
+	*pos = i;
 	*ret_len = len;
 	return 0;
 }
@@ -150,10 +150,12 @@ int candump_parse(const char *s, size_t n, struct candump_line *ret, struct diag
 		return fail(err, -EINVAL, COL(i), "expected a blank after ')'");
 	while (i < n && is_blank(s[i]))
 		i++;
-	for (start = i; i < n && !is_blank(s[i]); i++)
-		if ((unsigned char)s[i] <= 0x20 || (unsigned char)s[i] >= 0x7f)
-			return fail(err, -EINVAL, COL(i), "unexpected byte %s in the interface name",
-				    printable(s[i]));
+	/* up to the first byte that is not printable ASCII (a blank ends the name) */
+	for (start = i; i < n && (unsigned char)(s[i] - 0x21) < 0x7f - 0x21; i++)
+		;
+	if (i < n && !is_blank(s[i]))
+		return fail(err, -EINVAL, COL(i), "unexpected byte %s in the interface name",
+			    printable(s[i]));
 	if (i == start)
 		return fail(err, -EINVAL, COL(i), "expected an interface name");
 	if (i - start >= CANDUMP_IFNAME_MAX)
@@ -280,20 +282,39 @@ static size_t put_hex(char *p, uint32_t v, unsigned digits)
 	return digits;
 }
 
+/* "00" to "99": two decimal digits per division. */
+static const char digit_pairs[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+				  "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+				  "8081828384858687888990919293949596979899";
+
+/* v in decimal, left-padded with zeros to width digits: the number of
+ * digits counted first, then written from the right two at a time (the
+ * padding falls out: v is 0 by then). */
 static size_t put_dec(char *p, uint64_t v, unsigned width)
 {
-	char tmp[20];
-	unsigned n = 0, k;
+	static const uint64_t pow10[20] = {
+		1u, 10u, 100u, 1000u, 10000u, 100000u, 1000000u, 10000000u, 100000000u,
+		1000000000u, UINT64_C(10000000000), UINT64_C(100000000000), UINT64_C(1000000000000),
+		UINT64_C(10000000000000), UINT64_C(100000000000000), UINT64_C(1000000000000000),
+		UINT64_C(10000000000000000), UINT64_C(100000000000000000),
+		UINT64_C(1000000000000000000), UINT64_C(10000000000000000000),
+	};
+	unsigned digits = 1, k;
 
-	do {
-		tmp[n++] = (char)('0' + v % 10u);
-		v /= 10u;
-	} while (v);
-	for (k = 0; n + k < width; k++)
-		p[k] = '0';
-	while (n)
-		p[k++] = tmp[--n];
-	return k;
+	while (digits < 20u && v >= pow10[digits])
+		digits++;
+	if (digits < width)
+		digits = width;
+	for (k = digits; k >= 2u; k -= 2u) {
+		unsigned pair = (unsigned)(v % 100u);
+
+		v /= 100u;
+		p[k - 2u] = digit_pairs[2u * pair];
+		p[k - 1u] = digit_pairs[2u * pair + 1u];
+	}
+	if (k == 1u)
+		p[0] = (char)('0' + v % 10u);
+	return digits;
 }
 
 int candump_line_set(struct candump_line *ret, const struct canframe *f, const char *ifname)

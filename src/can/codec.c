@@ -58,6 +58,8 @@ static uint64_t get_runs(const uint8_t *data, int byte, int step, unsigned bit, 
 	uint64_t v = 0;
 	unsigned i = 0;
 
+	if (bit + length <= 8u) /* one run */
+		return ((unsigned)data[byte] >> bit) & ((1u << length) - 1u);
 	while (i < length) {
 		unsigned n = 8u - bit;
 		if (n > length - i)
@@ -76,6 +78,12 @@ static void put_runs(uint8_t *data, int byte, int step, unsigned bit, unsigned l
 {
 	unsigned i = 0;
 
+	if (bit + length <= 8u) {
+		/* one run: most signals (status bits, bytes) lie in one byte */
+		unsigned mask = ((1u << length) - 1u) << bit;
+		data[byte] = (uint8_t)(((unsigned)data[byte] & ~mask) | ((unsigned)(bits << bit) & mask));
+		return;
+	}
 	while (i < length) {
 		unsigned n = 8u - bit;
 		if (n > length - i)
