@@ -1,6 +1,7 @@
 /* Signal codec: raw bits and physical values of DBC signals in a CAN payload.
- * The service decodes through codec_decode* and encodes through
- * codec_encode; the bit-level functions (codec_get_bits, codec_sign_extend,
+ * The service decodes and encodes through codec_field (each signal's place
+ * worked out once), the same as codec_decode_bits and codec_encode; the
+ * bit-level functions (codec_get_bits, codec_sign_extend,
  * codec_raw_integer, codec_present) are public all the same as the DBC
  * codec API of the installed libgripd, and test_codec/test_dbc check each
  * against cantools. */
