@@ -90,20 +90,29 @@ static gd_real grid_log(gd_real x)
 	return GD_R(2.0) * s * t + (gd_real)e * ln2;
 }
 
-static void moments(struct mugrid *g)
+static void moments(const gd_real p[MUGRID_N], const gd_real mu[MUGRID_N], gd_real *ret_mean,
+                    gd_real *ret_sd)
 {
 	gd_real m = GD_R(0.0), v = GD_R(0.0);
 	int i;
 
 	for (i = 0; i < MUGRID_N; i++)
-		m += g->p[i] * g->mu[i];
+		m += p[i] * mu[i];
 	for (i = 0; i < MUGRID_N; i++) {
-		gd_real d = g->mu[i] - m;
+		gd_real d = mu[i] - m;
 
-		v += g->p[i] * d * d;
+		v += p[i] * d * d;
 	}
-	g->mean = m;
-	g->sd = GD_SQRT(v);
+	*ret_mean = m;
+	*ret_sd = GD_SQRT(v);
+}
+
+static void zero_sums(struct mugrid *g)
+{
+	memset(g->s_rr, 0, sizeof(g->s_rr));
+	memset(g->s_ra, 0, sizeof(g->s_ra));
+	memset(g->s_aa, 0, sizeof(g->s_aa));
+	g->fade = GD_R(1.0);
 }
 
 int mugrid_init(struct mugrid *g, gd_real mu_min, gd_real mu_max, gd_real mu0, gd_real sd0)
@@ -116,6 +125,7 @@ int mugrid_init(struct mugrid *g, gd_real mu_min, gd_real mu_max, gd_real mu0, g
 	    !(mu_min > GD_R(0.0)) || !(mu_max > mu_min) || !(sd0 > GD_R(0.0)))
 		return -EINVAL;
 	memset(g, 0, sizeof(*g));
+	g->fade = GD_R(1.0);
 	for (i = 0; i < MUGRID_N; i++) {
 		gd_real d;
 
@@ -134,108 +144,153 @@ void mugrid_reset(struct mugrid *g)
 {
 	static const gd_real none[MUGRID_AXLES][MUGRID_BIASES];
 
-	memset(g->s_rr, 0, sizeof(g->s_rr));
-	memset(g->s_ra, 0, sizeof(g->s_ra));
-	memset(g->s_aa, 0, sizeof(g->s_aa));
+	zero_sums(g);
 	(void)mugrid_posterior(g, none, GD_R(0.0));
 }
 
+#define MUGRID_FADE_MIN GD_R(1e-30) /* evidence this faded is gone (e^-69) */
+
 void mugrid_decay(struct mugrid *g, gd_real keep)
 {
-	int a, i, k;
-
-	for (a = 0; a < MUGRID_AXLES; a++)
-		for (i = 0; i < MUGRID_N; i++) {
-			g->s_rr[a][i] *= keep;
-			for (k = 0; k < MUGRID_BIASES; k++)
-				g->s_ra[a][i][k] *= keep;
-			for (k = 0; k < MUGRID_BIASES * (MUGRID_BIASES + 1) / 2; k++)
-				g->s_aa[a][i][k] *= keep;
-		}
+	g->fade *= keep;
+	if (g->fade < MUGRID_FADE_MIN)
+		zero_sums(g);
 }
 
 /* index of (j, k), k <= j, in a packed lower triangle */
 #define TRI(j, k) ((j) * ((j) + 1) / 2 + (k))
+#define MUGRID_TRI (MUGRID_BIASES * (MUGRID_BIASES + 1) / 2)
 
-void mugrid_add(struct mugrid *g, int axle, const gd_real r[MUGRID_N],
-                const gd_real a[MUGRID_N][MUGRID_BIASES], gd_real v, gd_real w)
+void mugrid_take(struct mugrid *g, const struct mugrid_sample s[MUGRID_AXLES], gd_real w,
+                 const struct mugrid_post *post)
 {
-	gd_real iv = w / v;
-	int i, j, k;
+	const gd_real f = g->fade;
+	int axle, i, j, k;
 
-	assert(axle >= 0 && axle < MUGRID_AXLES && v > GD_R(0.0));
-	for (i = 0; i < MUGRID_N; i++) {
-		g->s_rr[axle][i] += iv * r[i] * r[i];
-		for (j = 0; j < MUGRID_BIASES; j++) {
-			g->s_ra[axle][i][j] += iv * r[i] * a[i][j];
-			for (k = 0; k <= j; k++)
-				g->s_aa[axle][i][TRI(j, k)] += iv * a[i][j] * a[i][k];
+	for (axle = 0; axle < MUGRID_AXLES; axle++) {
+		gd_real iv = w / s[axle].v;
+
+		assert(s[axle].v > GD_R(0.0));
+		for (i = 0; i < MUGRID_N; i++) {
+			const gd_real r = s[axle].r[i], *a = s[axle].a[i];
+
+			g->s_rr[axle][i] = f * g->s_rr[axle][i] + iv * r * r;
+			for (j = 0; j < MUGRID_BIASES; j++) {
+				g->s_ra[axle][i][j] = f * g->s_ra[axle][i][j] + iv * r * a[j];
+				for (k = 0; k <= j; k++)
+					g->s_aa[axle][i][TRI(j, k)] = f * g->s_aa[axle][i][TRI(j, k)] + iv * a[j] * a[k];
+			}
 		}
 	}
+	g->fade = GD_R(1.0);
+	memcpy(g->p, post->p, sizeof(g->p));
+	g->mean = post->mean;
+	g->sd = post->sd;
+}
+
+/* The biases with a variance above zero (the others are left out), their
+ * indices and inverse variances; and log det D. */
+struct active {
+	int n, idx[MUGRID_BIASES];
+	gd_real inv_d[MUGRID_BIASES];
+	gd_real log_det_d;
+};
+
+static void active_biases(const gd_real d[MUGRID_BIASES], struct active *ret)
+{
+	gd_real det = GD_R(1.0);
+	int j;
+
+	ret->n = 0;
+	for (j = 0; j < MUGRID_BIASES; j++)
+		if (d[j] > GD_R(0.0)) {
+			ret->idx[ret->n] = j;
+			ret->inv_d[ret->n++] = GD_R(1.0) / d[j];
+			det *= d[j];
+		}
+	ret->log_det_d = ret->n ? grid_log(det) : GD_R(0.0);
 }
 
 /* With r = A b + e over the samples, b ~ N(0, D) shared by all of them and
  * e white, F = A' V^-1 A and s = A' V^-1 r: the marginal log-likelihood is
  * -1/2 [S_rr - s' M^-1 s] - 1/2 log det(I + D F), M = D^-1 + F, and
- * det(I + D F) = det(D) det(M).  The biases with a zero variance are left
- * out.  M is factored (Cholesky, n <= MUGRID_BIASES); -EDOM if it fails. */
-static int marginal(const gd_real *sa, const gd_real *saa, gd_real srr, const gd_real *d,
+ * det(I + D F) = det(D) det(M).  M is factored (Cholesky, n <= MUGRID_BIASES),
+ * and det(M) taken as the product of the squared pivots (one logarithm);
+ * -EDOM if the factorisation fails. */
+static int marginal(const gd_real *sa, const gd_real *saa, gd_real srr, const struct active *act,
                     gd_real *ret_ll)
 {
 	gd_real l[MUGRID_BIASES][MUGRID_BIASES], y[MUGRID_BIASES];
-	int idx[MUGRID_BIASES], n = 0, j, k, m;
-	gd_real q = srr, logdet = GD_R(0.0);
+	gd_real q = srr, det_m = GD_R(1.0);
+	int j, k, m;
 
-	for (j = 0; j < MUGRID_BIASES; j++)
-		if (d[j] > GD_R(0.0))
-			idx[n++] = j;
-	for (j = 0; j < n; j++) {
+	for (j = 0; j < act->n; j++) {
 		for (k = 0; k <= j; k++) {
-			gd_real v = saa[TRI(idx[j], idx[k])];
+			gd_real v = saa[TRI(act->idx[j], act->idx[k])];
 
 			if (j == k)
-				v += GD_R(1.0) / d[idx[j]];
+				v += act->inv_d[j];
 			for (m = 0; m < k; m++)
 				v -= l[j][m] * l[k][m];
 			if (j == k) {
 				if (!(v > GD_R(0.0)))
 					return -EDOM;
 				l[j][j] = GD_SQRT(v);
-				logdet += GD_R(2.0) * grid_log(l[j][j]) + grid_log(d[idx[j]]);
+				det_m *= v;
 			} else {
 				l[j][k] = v / l[k][k];
 			}
 		}
 	}
-	for (j = 0; j < n; j++) {
-		gd_real v = sa[idx[j]];
+	for (j = 0; j < act->n; j++) {
+		gd_real v = sa[act->idx[j]];
 
 		for (m = 0; m < j; m++)
 			v -= l[j][m] * y[m];
 		y[j] = v / l[j][j];
 		q -= y[j] * y[j];
 	}
-	*ret_ll = GD_R(-0.5) * (q + logdet);
+	*ret_ll = GD_R(-0.5) * (q + act->log_det_d + (act->n ? grid_log(det_m) : GD_R(0.0)));
 	return 0;
 }
 
-int mugrid_posterior(struct mugrid *g, const gd_real bias_var[MUGRID_AXLES][MUGRID_BIASES],
-                     gd_real mu_lb)
+int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID_AXLES], gd_real w,
+                     const gd_real bias_var[MUGRID_AXLES][MUGRID_BIASES], gd_real mu_lb,
+                     struct mugrid_post *ret)
 {
-	gd_real ll[MUGRID_N], top = -GD_REAL_MAX, sum = GD_R(0.0);
-	int a, i, k;
+	gd_real ll[MUGRID_N], p[MUGRID_N], top = -GD_REAL_MAX, sum = GD_R(0.0), iv[MUGRID_AXLES];
+	struct active act[MUGRID_AXLES];
+	const gd_real f = g->fade;
+	int a, i, j, k;
 
-	for (a = 0; a < MUGRID_AXLES; a++)
+	for (a = 0; a < MUGRID_AXLES; a++) {
 		for (k = 0; k < MUGRID_BIASES; k++)
 			if (!(bias_var[a][k] >= GD_R(0.0)) || !isfinite(bias_var[a][k]))
 				return -EINVAL;
+		active_biases(bias_var[a], &act[a]);
+		iv[a] = s ? w / s[a].v : GD_R(0.0);
+	}
 	for (i = 0; i < MUGRID_N; i++) {
 		gd_real l = g->logp0[i];
 
 		for (a = 0; a < MUGRID_AXLES; a++) {
-			gd_real la;
+			gd_real la, srr = f * g->s_rr[a][i], sa[MUGRID_BIASES], saa[MUGRID_TRI];
 
-			if (marginal(g->s_ra[a][i], g->s_aa[a][i], g->s_rr[a][i], bias_var[a], &la) < 0)
+			for (j = 0; j < MUGRID_BIASES; j++)
+				sa[j] = f * g->s_ra[a][i][j];
+			for (j = 0; j < MUGRID_TRI; j++)
+				saa[j] = f * g->s_aa[a][i][j];
+			if (s) {
+				const gd_real r = s[a].r[i], *ra = s[a].a[i];
+
+				srr += iv[a] * r * r;
+				for (j = 0; j < MUGRID_BIASES; j++) {
+					sa[j] += iv[a] * r * ra[j];
+					for (k = 0; k <= j; k++)
+						saa[TRI(j, k)] += iv[a] * ra[j] * ra[k];
+				}
+			}
+			if (marginal(sa, saa, srr, &act[a], &la) < 0)
 				return -EINVAL;
 			l += la;
 		}
@@ -251,14 +306,28 @@ int mugrid_posterior(struct mugrid *g, const gd_real bias_var[MUGRID_AXLES][MUGR
 
 		/* below the friction in use, none (the top node stays possible) */
 		if (g->mu[i] < mu_lb && i < MUGRID_N - 1)
-			g->p[i] = GD_R(0.0);
+			p[i] = GD_R(0.0);
 		else
-			g->p[i] = d > GD_R(-60.0) ? grid_exp(d) : GD_R(0.0);
-		sum += g->p[i];
+			p[i] = d > GD_R(-60.0) ? grid_exp(d) : GD_R(0.0);
+		sum += p[i];
 	}
 	for (i = 0; i < MUGRID_N; i++)
-		g->p[i] /= sum;
-	moments(g);
+		ret->p[i] = p[i] / sum;
+	moments(ret->p, g->mu, &ret->mean, &ret->sd);
+	return 0;
+}
+
+int mugrid_posterior(struct mugrid *g, const gd_real bias_var[MUGRID_AXLES][MUGRID_BIASES],
+                     gd_real mu_lb)
+{
+	struct mugrid_post post;
+	int rc = mugrid_candidate(g, NULL, GD_R(0.0), bias_var, mu_lb, &post);
+
+	if (rc < 0)
+		return rc;
+	memcpy(g->p, post.p, sizeof(g->p));
+	g->mean = post.mean;
+	g->sd = post.sd;
 	return 0;
 }
 

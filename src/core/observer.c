@@ -764,10 +764,9 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 	const struct vehicle_params *p = &o->veh;
 	const int nx = o->nx;
 	struct mugrid *g = &o->mu_grid;
-	struct mugrid before = *g;
+	struct mugrid_sample smp[MUGRID_AXLES];
+	struct mugrid_post post;
 	gd_real ta[VEHICLE_WHEEL_N], s, c, bias[MUGRID_AXLES][MUGRID_BIASES];
-	gd_real res[MUGRID_AXLES][MUGRID_N], reg[MUGRID_AXLES][MUGRID_N][MUGRID_BIASES];
-	gd_real var[MUGRID_AXLES];
 	gd_real v = u->x[OBS_ST_VG] * o->scale[OBS_ST_VG];
 	gd_real weight = elapsed_s / GRID_CORR_S;
 	int axle, i, tries;
@@ -783,8 +782,8 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 		gd_real k = u->x[sk];
 		gd_real f_est = (u->x[s0] + u->x[s1]) * sc;
 
-		var[axle] = (u->p[s0 * nx + s0] + u->p[s1 * nx + s1] + GD_R(2.0) * u->p[s0 * nx + s1]) * sc * sc +
-		            GRID_FORCE_SD_N * GRID_FORCE_SD_N + GRID_SHAPE_SHARE * GRID_SHAPE_SHARE * f_est * f_est;
+		smp[axle].v = (u->p[s0 * nx + s0] + u->p[s1 * nx + s1] + GD_R(2.0) * u->p[s0 * nx + s1]) * sc * sc +
+		              GRID_FORCE_SD_N * GRID_FORCE_SD_N + GRID_SHAPE_SHARE * GRID_SHAPE_SHARE * f_est * f_est;
 		for (i = 0; i < MUGRID_N; i++) {
 			gd_real f = GD_R(0.0), slope = GD_R(0.0), fk = GD_R(0.0), fl = GD_R(0.0);
 			int w;
@@ -800,13 +799,13 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 				fk += e * sl * ta[w];
 				fl += k * o->in.c_npr[w] * ta[w];
 			}
-			res[axle][i] = f_est - f;
-			reg[axle][i][MUGRID_BIAS_STIFFNESS] = fk;
+			smp[axle].r[i] = f_est - f;
+			smp[axle].a[i][MUGRID_BIAS_STIFFNESS] = fk;
 			/* the departure from the linear force: saturation and the
 			 * friction ellipse's share, both as uncertain as the curve */
-			reg[axle][i][MUGRID_BIAS_SHAPE] = fl - f;
+			smp[axle].a[i][MUGRID_BIAS_SHAPE] = fl - f;
 			/* both axles' slip falls as beta grows: the residual rises */
-			reg[axle][i][MUGRID_BIAS_SLIP] = slope;
+			smp[axle].a[i][MUGRID_BIAS_SLIP] = slope;
 		}
 	}
 	grid_bias_var(o, bias);
@@ -818,17 +817,14 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 	for (tries = 0; tries < 8; tries++) {
 		gd_real move;
 
-		for (axle = 0; axle < MUGRID_AXLES; axle++)
-			mugrid_add(g, axle, res[axle], (const gd_real(*)[MUGRID_BIASES])reg[axle], var[axle], weight);
-		if (mugrid_posterior(g, (const gd_real(*)[MUGRID_BIASES])bias, mu_lb) < 0) {
-			*g = before;
+		if (mugrid_candidate(g, smp, weight, (const gd_real(*)[MUGRID_BIASES])bias, mu_lb, &post) < 0)
+			return;
+		move = GD_FABS(post.mean - g->mean);
+		if (move <= g->sd) {
+			mugrid_take(g, smp, weight, &post);
 			return;
 		}
-		move = GD_FABS(g->mean - before.mean);
-		if (move <= before.sd)
-			return;
-		*g = before;
-		weight *= tries == 0 ? before.sd / move : GD_R(0.5);
+		weight *= tries == 0 ? g->sd / move : GD_R(0.5);
 		if (tries == 0)
 			o->n.mu_step_capped++;
 	}

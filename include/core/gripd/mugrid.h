@@ -34,7 +34,24 @@ struct mugrid {
 	gd_real s_rr[MUGRID_AXLES][MUGRID_N];
 	gd_real s_ra[MUGRID_AXLES][MUGRID_N][MUGRID_BIASES];
 	gd_real s_aa[MUGRID_AXLES][MUGRID_N][MUGRID_BIASES * (MUGRID_BIASES + 1) / 2];
+	gd_real fade;             /* the forgetting not yet applied: the sums are
+	                             fade times the stored ones */
 	gd_real mean, sd;         /* of p */
+};
+
+/* One axle's sample at every node: the residual r[i] (N), the biases'
+ * regressors a[i][k] (N per unit of bias k) and the residual's white
+ * variance v (N^2, > 0, the same for every node). */
+struct mugrid_sample {
+	gd_real r[MUGRID_N];
+	gd_real a[MUGRID_N][MUGRID_BIASES];
+	gd_real v;
+};
+
+/* A posterior: p summing to 1, its mean and sd. */
+struct mugrid_post {
+	gd_real p[MUGRID_N];
+	gd_real mean, sd;
 };
 
 /* A prior: a Gaussian of mean mu0 and sd sd0 truncated to [mu_min, mu_max],
@@ -45,15 +62,23 @@ int mugrid_init(struct mugrid *g, gd_real mu_min, gd_real mu_max, gd_real mu0, g
 /* Back to the prior: the evidence forgotten. */
 void mugrid_reset(struct mugrid *g);
 
-/* Evidence fades: every sum times keep (0 < keep <= 1). */
+/* Evidence fades: every sum times keep (0 < keep <= 1).  Kept as one factor
+ * until the next mugrid_take, so that a step without evidence costs one
+ * multiplication; below 1e-30 the evidence is forgotten outright. */
 void mugrid_decay(struct mugrid *g, gd_real keep);
 
-/* One sample of axle a, of weight w (effective independent samples): per
- * node the residual r[i] (N) and the biases' regressors a[i][k] (N per unit
- * of bias k), and the residual's white variance v (N^2, > 0, the same for
- * every node). */
-void mugrid_add(struct mugrid *g, int axle, const gd_real r[MUGRID_N],
-                const gd_real a[MUGRID_N][MUGRID_BIASES], gd_real v, gd_real w);
+/* The posterior the evidence would give with both axles' samples s taken
+ * in at weight w (effective independent samples; s NULL: none), without
+ * taking them in, into *ret.  The biases, bias_var and mu_lb as for
+ * mugrid_posterior.  Returns 0, or -EINVAL (*ret unchanged). */
+int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID_AXLES], gd_real w,
+                     const gd_real bias_var[MUGRID_AXLES][MUGRID_BIASES], gd_real mu_lb,
+                     struct mugrid_post *ret);
+
+/* Takes both axles' samples in at weight w, and post (their candidate) as
+ * the posterior. */
+void mugrid_take(struct mugrid *g, const struct mugrid_sample s[MUGRID_AXLES], gd_real w,
+                 const struct mugrid_post *post);
 
 /* The posterior from the prior and the evidence, each axle's biases
  * marginalised with their variances bias_var[axle][k] (0: that bias is
