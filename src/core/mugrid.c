@@ -273,6 +273,12 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 	for (i = 0; i < MUGRID_N; i++) {
 		gd_real l = g->logp0[i];
 
+		/* below the friction in use a node gets no probability (the top
+		 * node stays possible): its likelihood is not needed */
+		if (g->mu[i] < mu_lb && i < MUGRID_N - 1) {
+			ll[i] = GD_R(0.0);
+			continue;
+		}
 		for (a = 0; a < MUGRID_AXLES; a++) {
 			gd_real la, srr = f * g->s_rr[a][i], sa[MUGRID_BIASES], saa[MUGRID_TRI];
 
@@ -297,9 +303,8 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 		if (!isfinite(l))
 			return -EINVAL;
 		ll[i] = l;
-		if (g->mu[i] >= mu_lb || i == MUGRID_N - 1)
-			if (l > top)
-				top = l;
+		if (l > top)
+			top = l;
 	}
 	for (i = 0; i < MUGRID_N; i++) {
 		gd_real d = ll[i] - top;
