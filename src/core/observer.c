@@ -173,6 +173,41 @@ static gd_real model_c(const struct observer *o, gd_real k)
 	return k < o->tun.c_scale_min ? o->tun.c_scale_min : k > o->tun.c_scale_max ? o->tun.c_scale_max : k;
 }
 
+/* Does sigma point x have the predict's centre's Vg, r, beta, mu and
+ * stiffness (the forces' columns of a lower factor leave them exactly as
+ * they are)?  Then its steady-state forces are the centre's. */
+static int centre_shared(const struct observer *o, const gd_real *x)
+{
+	int i;
+
+	if (!o->centre.valid)
+		return 0;
+	for (i = 0; i < OBS_ST_FY_FL; i++)
+		if (!(x[i] == o->centre.key[i]))
+			return 0;
+	return 1;
+}
+
+/* The tyre curve at the mean, for the sigma points that share it. */
+static void centre_set(struct observer *o, const gd_real *x)
+{
+	struct vehicle_state s;
+	int i;
+
+	_Static_assert(OBS_ST_VG < OBS_ST_FY_FL && OBS_ST_YAW_RATE < OBS_ST_FY_FL &&
+	               OBS_ST_BETA < OBS_ST_FY_FL && OBS_ST_MU < OBS_ST_FY_FL &&
+	               OBS_ST_C_FRONT < OBS_ST_FY_FL && OBS_ST_C_REAR < OBS_ST_FY_FL &&
+	               OBS_ST_FY_RR + 1 == OBS_ST_AY_GAIN,
+	               "what the tyre curve depends on comes before the forces");
+	unscale(o, x, &s);
+	vehicle_model_steady(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
+	                     model_c(o, x[OBS_ST_C_REAR]), &s, &o->centre.sin_beta, &o->centre.cos_beta,
+	                     o->centre.fss_n);
+	for (i = 0; i < OBS_ST_FY_FL; i++)
+		o->centre.key[i] = x[i];
+	o->centre.valid = 1;
+}
+
 static void obs_process(gd_real *ret_x, const gd_real *x, const gd_real *u, gd_real dt, void *ctx)
 {
 	const struct observer *o = ctx;
@@ -181,8 +216,12 @@ static void obs_process(gd_real *ret_x, const gd_real *x, const gd_real *u, gd_r
 	(void)u;
 	(void)dt; /* o->in holds the same dt */
 	unscale(o, x, &s);
-	vehicle_model_step(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
-	                   model_c(o, x[OBS_ST_C_REAR]), &s);
+	if (centre_shared(o, x))
+		vehicle_model_step_from(&o->veh, &o->in, o->centre.sin_beta, o->centre.cos_beta,
+		                        o->centre.fss_n, &s);
+	else
+		vehicle_model_step(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
+		                   model_c(o, x[OBS_ST_C_REAR]), &s);
 	ret_x[OBS_ST_VG] = s.vg_mps * o->inv_scale[OBS_ST_VG];
 	ret_x[OBS_ST_YAW_RATE] = s.yaw_rate_rps;
 	ret_x[OBS_ST_BETA] = s.beta_rad;
@@ -1068,7 +1107,9 @@ static int predict(struct observer *o, struct obs_step *s, struct observer_outpu
 	gain_prior = nx > OBS_ST_AY_GAIN ? u->x[OBS_ST_AY_GAIN] : GD_R(0.0);
 	cf = u->x[OBS_ST_C_FRONT];
 	cr = u->x[OBS_ST_C_REAR];
+	centre_set(o, u->x);
 	rc = ukf_predict(u, NULL, s->dt_s);
+	o->centre.valid = 0;
 	s->ukf_events |= u->events;
 	if (rc == 0) {
 		u->x[OBS_ST_MU] = mu_prior;

@@ -249,22 +249,17 @@ static inline void vehicle_model_body_forces(const struct vehicle_params *p, con
  * low-speed hold keeps the filter well above it). */
 #define VEHICLE_MODEL_MIN_VG_MPS GD_R(0.5)
 
-static inline void vehicle_model_step(const struct vehicle_params *p,
-                                      const struct vehicle_inputs *in, gd_real mu,
-                                      gd_real kf, gd_real kr, struct vehicle_state *x)
+/* The step from the steady-state forces fss at the state's slip (with sin
+ * and cos of its beta): the relaxation, exact for fss held over the step;
+ * the body sees the force's mean over the step. */
+static inline void vehicle_model_step_from(const struct vehicle_params *p,
+                                           const struct vehicle_inputs *in, gd_real s, gd_real c,
+                                           const gd_real fss[VEHICLE_WHEEL_N], struct vehicle_state *x)
 {
-	gd_real s, c, vx, vy, r = x->yaw_rate_rps, v = x->vg_mps;
-	gd_real fss[VEHICLE_WHEEL_N], fmean[VEHICLE_WHEEL_N], fnew[VEHICLE_WHEEL_N];
-	gd_real bx, by, mz, beta = x->beta_rad;
+	gd_real fmean[VEHICLE_WHEEL_N], fnew[VEHICLE_WHEEL_N];
+	gd_real bx, by, mz, beta = x->beta_rad, r = x->yaw_rate_rps, v = x->vg_mps;
 	int w;
 
-	vehicle_model_sincos(x->beta_rad, &s, &c);
-	vx = v * c;
-	vy = v * s;
-	vehicle_model_tyre_forces(p, in, vx, vy, r, mu, kf, kr, fss);
-
-	/* relaxation, exact for Fy_ss held over the step; the body sees the
-	 * force's mean over the step */
 	{
 		gd_real keep = in->relax_keep, mean = in->relax_mean;
 
@@ -290,6 +285,27 @@ static inline void vehicle_model_step(const struct vehicle_params *p,
 		for (w = 0; w < VEHICLE_WHEEL_N; w++)
 			x->fy_n[w] = fnew[w];
 	}
+}
+
+/* sin and cos of the state's beta and the steady-state forces at its slip:
+ * what the step needs of the tyre curve. */
+static inline void vehicle_model_steady(const struct vehicle_params *p, const struct vehicle_inputs *in,
+                                        gd_real mu, gd_real kf, gd_real kr, const struct vehicle_state *x,
+                                        gd_real *ret_s, gd_real *ret_c, gd_real ret_fss[VEHICLE_WHEEL_N])
+{
+	vehicle_model_sincos(x->beta_rad, ret_s, ret_c);
+	vehicle_model_tyre_forces(p, in, x->vg_mps * *ret_c, x->vg_mps * *ret_s, x->yaw_rate_rps, mu, kf, kr,
+	                          ret_fss);
+}
+
+static inline void vehicle_model_step(const struct vehicle_params *p,
+                                      const struct vehicle_inputs *in, gd_real mu,
+                                      gd_real kf, gd_real kr, struct vehicle_state *x)
+{
+	gd_real s, c, fss[VEHICLE_WHEEL_N];
+
+	vehicle_model_steady(p, in, mu, kf, kr, x, &s, &c, fss);
+	vehicle_model_step_from(p, in, s, c, fss, x);
 }
 
 static inline void vehicle_model_measure(const struct vehicle_params *p,

@@ -333,8 +333,8 @@ static void test_every_field_has_its_key(void **state)
 		"TyreModel=dugoff\nDrive=rwd\n"
 		"AWDFrontShare=0.4\nBrakeFrontShare=0.65\nRollFrontShare=0.55\nRollGradient=0.08\n"
 		"RollFrequency=1.3\nRollDamping=0.7\n";
-	static const char *const states[] = { "Vg", "YawRate", "Beta", "Fy11", "Fy12", "Fy21",
-					      "Fy22", "Mu", "StiffnessFront", "StiffnessRear",
+	static const char *const states[] = { "Vg", "YawRate", "Beta", "Mu", "StiffnessFront",
+					      "StiffnessRear", "Fy11", "Fy12", "Fy21", "Fy22",
 					      "AyGain" };
 	_Static_assert(sizeof(states) / sizeof(states[0]) == OBS_ST_N, "a key per state");
 	static const char *const meas[] = { "Vx", "YawRate", "Ay" };

@@ -24,13 +24,13 @@ enum observer_state {
 	OBS_ST_VG = 0,
 	OBS_ST_YAW_RATE,
 	OBS_ST_BETA,
-	OBS_ST_FY_FL,
-	OBS_ST_FY_FR,
-	OBS_ST_FY_RL,
-	OBS_ST_FY_RR,
 	OBS_ST_MU,
 	OBS_ST_C_FRONT, /* front cornering stiffness / configured, 1 */
 	OBS_ST_C_REAR,  /* rear cornering stiffness / configured, 1 */
+	OBS_ST_FY_FL,   /* the forces after what the tyre curve depends on: the */
+	OBS_ST_FY_FR,   /* factor's force columns then move only the forces, and */
+	OBS_ST_FY_RL,   /* their sigma points share the centre's steady-state */
+	OBS_ST_FY_RR,   /* forces (obs_process) */
 	OBS_ST_AY_GAIN, /* only when tuning.estimate_ay_gain; otherwise fixed */
 	OBS_ST_N
 };
@@ -184,6 +184,15 @@ struct observer {
 	gd_real mu_var_cap;            /* variance of a uniform mu over [mu_min, mu_max] */
 	gd_real ay_gain_nominal;       /* 1 + roll gradient (rad/g) */
 	struct vehicle_inputs in;      /* this step's inputs, read by the model functions */
+	/* the predict's centre: what the tyre curve gave at the mean.  The
+	 * sigma points of the forces' columns have the same Vg, r, beta, mu and
+	 * stiffness, and reuse it (obs_process) */
+	struct {
+		gd_real key[OBS_ST_FY_FL]; /* the mean's states ahead of the forces */
+		gd_real sin_beta, cos_beta;
+		gd_real fss_n[VEHICLE_WHEEL_N];
+		int valid;
+	} centre;
 	struct roll_filter roll;       /* the accelerometer's roll tilt */
 	gd_real tilt_mps2;             /* this step's tilt, g roll, m/s^2 */
 	gd_real q_dt_s;                /* dt the UKF's Q currently holds */
