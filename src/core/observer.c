@@ -173,6 +173,41 @@ static gd_real model_c(const struct observer *o, gd_real k)
 	return k < o->tun.c_scale_min ? o->tun.c_scale_min : k > o->tun.c_scale_max ? o->tun.c_scale_max : k;
 }
 
+/* Does sigma point x have the predict's centre's Vg, r, beta, mu and
+ * stiffness (the forces' columns of a lower factor leave them exactly as
+ * they are)?  Then its steady-state forces are the centre's. */
+static int centre_shared(const struct observer *o, const gd_real *x)
+{
+	int i;
+
+	if (!o->centre.valid)
+		return 0;
+	for (i = 0; i < OBS_ST_FY_FL; i++)
+		if (!(x[i] == o->centre.key[i]))
+			return 0;
+	return 1;
+}
+
+/* The tyre curve at the mean, for the sigma points that share it. */
+static void centre_set(struct observer *o, const gd_real *x)
+{
+	struct vehicle_state s;
+	int i;
+
+	_Static_assert(OBS_ST_VG < OBS_ST_FY_FL && OBS_ST_YAW_RATE < OBS_ST_FY_FL &&
+	               OBS_ST_BETA < OBS_ST_FY_FL && OBS_ST_MU < OBS_ST_FY_FL &&
+	               OBS_ST_C_FRONT < OBS_ST_FY_FL && OBS_ST_C_REAR < OBS_ST_FY_FL &&
+	               OBS_ST_FY_RR + 1 == OBS_ST_AY_GAIN,
+	               "what the tyre curve depends on comes before the forces");
+	unscale(o, x, &s);
+	vehicle_model_steady(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
+	                     model_c(o, x[OBS_ST_C_REAR]), &s, &o->centre.sin_beta, &o->centre.cos_beta,
+	                     o->centre.fss_n);
+	for (i = 0; i < OBS_ST_FY_FL; i++)
+		o->centre.key[i] = x[i];
+	o->centre.valid = 1;
+}
+
 static void obs_process(gd_real *ret_x, const gd_real *x, const gd_real *u, gd_real dt, void *ctx)
 {
 	const struct observer *o = ctx;
@@ -181,8 +216,12 @@ static void obs_process(gd_real *ret_x, const gd_real *x, const gd_real *u, gd_r
 	(void)u;
 	(void)dt; /* o->in holds the same dt */
 	unscale(o, x, &s);
-	vehicle_model_step(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
-	                   model_c(o, x[OBS_ST_C_REAR]), &s);
+	if (centre_shared(o, x))
+		vehicle_model_step_from(&o->veh, &o->in, o->centre.sin_beta, o->centre.cos_beta,
+		                        o->centre.fss_n, &s);
+	else
+		vehicle_model_step(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
+		                   model_c(o, x[OBS_ST_C_REAR]), &s);
 	ret_x[OBS_ST_VG] = s.vg_mps * o->inv_scale[OBS_ST_VG];
 	ret_x[OBS_ST_YAW_RATE] = s.yaw_rate_rps;
 	ret_x[OBS_ST_BETA] = s.beta_rad;
@@ -764,10 +803,9 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 	const struct vehicle_params *p = &o->veh;
 	const int nx = o->nx;
 	struct mugrid *g = &o->mu_grid;
-	struct mugrid before = *g;
+	struct mugrid_sample smp[MUGRID_AXLES];
+	struct mugrid_post post;
 	gd_real ta[VEHICLE_WHEEL_N], s, c, bias[MUGRID_AXLES][MUGRID_BIASES];
-	gd_real res[MUGRID_AXLES][MUGRID_N], reg[MUGRID_AXLES][MUGRID_N][MUGRID_BIASES];
-	gd_real var[MUGRID_AXLES];
 	gd_real v = u->x[OBS_ST_VG] * o->scale[OBS_ST_VG];
 	gd_real weight = elapsed_s / GRID_CORR_S;
 	int axle, i, tries;
@@ -783,8 +821,8 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 		gd_real k = u->x[sk];
 		gd_real f_est = (u->x[s0] + u->x[s1]) * sc;
 
-		var[axle] = (u->p[s0 * nx + s0] + u->p[s1 * nx + s1] + GD_R(2.0) * u->p[s0 * nx + s1]) * sc * sc +
-		            GRID_FORCE_SD_N * GRID_FORCE_SD_N + GRID_SHAPE_SHARE * GRID_SHAPE_SHARE * f_est * f_est;
+		smp[axle].v = (u->p[s0 * nx + s0] + u->p[s1 * nx + s1] + GD_R(2.0) * u->p[s0 * nx + s1]) * sc * sc +
+		              GRID_FORCE_SD_N * GRID_FORCE_SD_N + GRID_SHAPE_SHARE * GRID_SHAPE_SHARE * f_est * f_est;
 		for (i = 0; i < MUGRID_N; i++) {
 			gd_real f = GD_R(0.0), slope = GD_R(0.0), fk = GD_R(0.0), fl = GD_R(0.0);
 			int w;
@@ -800,13 +838,13 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 				fk += e * sl * ta[w];
 				fl += k * o->in.c_npr[w] * ta[w];
 			}
-			res[axle][i] = f_est - f;
-			reg[axle][i][MUGRID_BIAS_STIFFNESS] = fk;
+			smp[axle].r[i] = f_est - f;
+			smp[axle].a[i][MUGRID_BIAS_STIFFNESS] = fk;
 			/* the departure from the linear force: saturation and the
 			 * friction ellipse's share, both as uncertain as the curve */
-			reg[axle][i][MUGRID_BIAS_SHAPE] = fl - f;
+			smp[axle].a[i][MUGRID_BIAS_SHAPE] = fl - f;
 			/* both axles' slip falls as beta grows: the residual rises */
-			reg[axle][i][MUGRID_BIAS_SLIP] = slope;
+			smp[axle].a[i][MUGRID_BIAS_SLIP] = slope;
 		}
 	}
 	grid_bias_var(o, bias);
@@ -818,17 +856,14 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 	for (tries = 0; tries < 8; tries++) {
 		gd_real move;
 
-		for (axle = 0; axle < MUGRID_AXLES; axle++)
-			mugrid_add(g, axle, res[axle], (const gd_real(*)[MUGRID_BIASES])reg[axle], var[axle], weight);
-		if (mugrid_posterior(g, (const gd_real(*)[MUGRID_BIASES])bias, mu_lb) < 0) {
-			*g = before;
+		if (mugrid_candidate(g, smp, weight, (const gd_real(*)[MUGRID_BIASES])bias, mu_lb, &post) < 0)
+			return;
+		move = GD_FABS(post.mean - g->mean);
+		if (move <= g->sd) {
+			mugrid_take(g, smp, weight, &post);
 			return;
 		}
-		move = GD_FABS(g->mean - before.mean);
-		if (move <= before.sd)
-			return;
-		*g = before;
-		weight *= tries == 0 ? before.sd / move : GD_R(0.5);
+		weight *= tries == 0 ? g->sd / move : GD_R(0.5);
 		if (tries == 0)
 			o->n.mu_step_capped++;
 	}
@@ -1072,7 +1107,9 @@ static int predict(struct observer *o, struct obs_step *s, struct observer_outpu
 	gain_prior = nx > OBS_ST_AY_GAIN ? u->x[OBS_ST_AY_GAIN] : GD_R(0.0);
 	cf = u->x[OBS_ST_C_FRONT];
 	cr = u->x[OBS_ST_C_REAR];
+	centre_set(o, u->x);
 	rc = ukf_predict(u, NULL, s->dt_s);
+	o->centre.valid = 0;
 	s->ukf_events |= u->events;
 	if (rc == 0) {
 		u->x[OBS_ST_MU] = mu_prior;
