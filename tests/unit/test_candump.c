@@ -600,6 +600,16 @@ static void test_reader_blocks(void **state)
 	check_reader(fp, text, ref, n_ref, "fmemopen");
 	fclose(fp);
 
+	/* Under qemu-user (the cross variants set GRIPD_UNDER_EMULATOR) the
+	 * writer never starts: a forked child, and a thread tried instead,
+	 * both spun before their first write (qemu-aarch64 7.2, seen in CI);
+	 * the native variants read the pipe. */
+	if (getenv("GRIPD_UNDER_EMULATOR")) {
+		print_message("pipe: not run under the emulator\n");
+		free(ref);
+		free(text);
+		return;
+	}
 	assert_int_equal(pipe(fds), 0);
 	pid = fork();
 	assert_true(pid >= 0);
