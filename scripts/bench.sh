@@ -3,6 +3,11 @@
 # and in float, runs gripd-bench (median and worst time, footprint) in each,
 # and counts the instructions per step under callgrind: a run of N steps minus
 # a run of 0 steps (same set-up: inputs, init, one warm-up pass), divided by N.
+# Beside them the filter's plain twin (src/tools/twin.c, double in both
+# builds: a textbook UKF with libm as the formulas are written; test_twin
+# checks it is the same filter): its instructions per step (double tree), the
+# ratio gripd / twin for double and float, and the time ratio of one run that
+# times gripd and the twin alternately step by step (gripd-bench --versus).
 # Then the whole offline path in double: gripd's instructions per filter step
 # on the real RAV4 minute (callgrind over the whole program, start-up
 # included, divided by the estimate sets it writes; when the shared data is
@@ -21,10 +26,11 @@ mkdir -p "$root"
 jobs=$(nproc)
 [ "$jobs" -gt 2 ] && jobs=2
 
-ir_total() { # callgrind's total instruction count of: gripd-bench --count $2
-	local out
+ir_total() { # callgrind's total instruction count of: gripd-bench --count $2 [$3...]
+	local out bench=$1 n=$2
+	shift 2
 	out=$(mktemp)
-	valgrind --tool=callgrind --callgrind-out-file="$out" "$1" --count "$2" >/dev/null 2>&1
+	valgrind --tool=callgrind --callgrind-out-file="$out" "$bench" --count "$n" "$@" >/dev/null 2>&1
 	sed -n 's/^totals: *//p; s/^summary: *//p' "$out" | head -n 1
 	rm -f "$out"
 }
@@ -43,6 +49,16 @@ for real in double float; do
 	full=$(ir_total "$dir/src/tools/gripd-bench" "$steps")
 	echo "  callgrind: $(( (full - base) / steps )) instructions per step" \
 		"(($full - $base) / $steps steps)"
+	if [ "$real" = double ]; then
+		tbase=$(ir_total "$dir/src/tools/gripd-bench" 0 --twin)
+		tfull=$(ir_total "$dir/src/tools/gripd-bench" "$steps" --twin)
+		twin_ir=$(( (tfull - tbase) / steps ))
+		echo "  the plain twin (double), callgrind: $twin_ir instructions per step" \
+			"(($tfull - $tbase) / $steps steps)"
+	fi
+	echo "  gripd ($real) / twin (double): $(awk -v g=$(( (full - base) / steps )) -v t="$twin_ir" \
+		'BEGIN { printf "%.3f", g / t }') of the instructions"
+	"$dir/src/tools/gripd-bench" --versus | sed -n 's/^  median/  one interleaved run: median/p'
 done
 
 # --- the offline path (double) ---
