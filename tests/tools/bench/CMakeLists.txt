@@ -9,15 +9,13 @@ set_tests_properties(bench_ukf_smoke PROPERTIES LABELS bench TIMEOUT 60)
 
 # test_twin: gripd-bench's plain twin is the same filter as observer_step on
 # the bench's inputs (beta, forces, mu within stated tolerances).  The twin is
-# double only; in the float build gripd's own rounding is larger than the
-# tolerances, so the comparison runs in the double build only.
-if(GRIPD_REAL STREQUAL "double")
-  add_executable(test_twin test_twin.c)
-  target_link_libraries(test_twin PRIVATE gripd_twin)
-  add_test(NAME test_twin COMMAND test_twin)
-  set_tests_properties(test_twin PROPERTIES LABELS bench TIMEOUT 120
-    PASS_REGULAR_EXPRESSION "test_twin: PASS")
-  # the twin with 1 % stiffer rear tyres: the comparison must notice
-  add_test(NAME test_twin_fail COMMAND test_twin --perturb)
-  set_tests_properties(test_twin_fail PROPERTIES LABELS bench TIMEOUT 120 WILL_FAIL TRUE)
-endif()
+# double in both builds; the float build's gripd is compared with it too.
+add_executable(test_twin test_twin.c)
+target_link_libraries(test_twin PRIVATE gripd_twin)
+add_test(NAME test_twin COMMAND test_twin)
+set_tests_properties(test_twin PROPERTIES LABELS bench TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "test_twin: PASS")
+# the twin with 1 % stiffer rear tyres: the comparison must notice
+add_test(NAME test_twin_fail COMMAND test_twin --perturb)
+set_tests_properties(test_twin_fail PROPERTIES LABELS bench TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "test_twin: FAIL")

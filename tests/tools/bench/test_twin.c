@@ -5,7 +5,7 @@
  * sideslip, lateral forces or mu depart from gripd's beyond the tolerances
  * below, or when either filter stops running.  Exit 0 pass, 1 fail.
  * --perturb gives the twin rear tyres 1 % stiffer than gripd's: the test
- * must then fail (test_twin_fail, WILL_FAIL), which shows that it can.
+ * must then fail (test_twin_fail expects its FAIL), which shows that it can.
  * Usage: test_twin [--perturb] [passes]   (default 3) */
 #include <math.h>
 #include <stdio.h>
@@ -15,9 +15,10 @@
 #include "bench_inputs.h"
 #include "twin.h"
 
-/* Tolerances over the whole run.  Measured in the double build: at most
- * 7e-6 deg of beta, 0.09 N of force and 1.7e-5 of mu apart, the NIS gate
- * refusing the same 14 updates in both; the tolerances are some 10 to 100
+/* Tolerances over the whole run.  Measured: at most 7e-6 deg of beta,
+ * 0.09 N of force and 1.7e-5 of mu apart in the double build, 2.1e-4 deg,
+ * 0.13 N and 1.8e-5 in the float build (the twin is double in both), the NIS
+ * gate refusing the same 14 updates in each; the tolerances are 5 to 100
  * times that.  The twin differs from gripd by libm's sin,
  * cos and tan against gripd's polynomials, atan2 against the slip angles'
  * identity, the cube root's series, a factor of P instead of gamma^2 P, the
