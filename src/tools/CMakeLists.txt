@@ -7,4 +7,8 @@ target_link_libraries(gripd-example PRIVATE gripsim_openloop gripd_version)
 add_executable(gripd-bench bench.c)
 target_link_libraries(gripd-bench PRIVATE gripsim_openloop gripd_version)
 
+# gripd-bench's inputs and estimates as CSV, for scripts/bench_filterpy.py
+add_executable(gripd-bench-dump bench_dump.c)
+target_link_libraries(gripd-bench-dump PRIVATE gripsim_openloop)
+
 install(TARGETS gripd-example gripd-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
