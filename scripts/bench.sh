@@ -95,3 +95,29 @@ median=$(printf '%s\n' "${times[@]}" | sort -n | sed -n 3p)
 echo "  a long gripsim log (chicane60 after 600 s of warm-up, $frames frames):" \
 	"$(awk -v f="$frames" -v t="$median" 'BEGIN { printf "%.2f", f / (t * 1e-9) / 1e6 }') M frames/s" \
 	"(median of 5 runs; $(printf '%s\n' "${times[@]}" | awk '{ printf "%s%.3f", (NR > 1 ? " " : ""), $1 * 1e-9 }') s)"
+
+# --- filterpy: the same filter in Python (issue 13) ---
+# gripd-bench-dump writes gripd-bench's inputs and gripd's estimates (one
+# pass, a fresh observer); scripts/bench_filterpy.py runs its filterpy twin
+# of the filter on them, checks its estimates against gripd's (it exits
+# non-zero on a disagreement: then no ratio) and times its steps; gripd's
+# median comes from gripd-bench run just before it.  The venv is
+# $GRIPD_VENV or build/venv, with numpy, scipy and filterpy added once.
+dir=$root/double
+echo "=== filterpy (double) ==="
+gripd_need "${GRIPD_EVAL_PKGS[@]}"
+venv=${GRIPD_VENV:-$top/build/venv}
+gripd_venv_bench "$venv"
+cmake --build "$dir" -j "$jobs" --target gripd-bench-dump >"$dir.build-dump.log" 2>&1 ||
+	{ tail -n 50 "$dir.build-dump.log"; exit 1; }
+"$dir/src/tools/gripd-bench-dump" "$root/bench-dump.csv"
+gripd_us=$("$dir/src/tools/gripd-bench" | sed -n 's/^ *median \([0-9.]*\) us,.*/\1/p')
+if ! fpy=$("$venv/bin/python" "$top/scripts/bench_filterpy.py" "$root/bench-dump.csv"); then
+	printf '%s\n' "$fpy"
+	echo "filterpy: the comparison with gripd failed: no ratio" >&2
+	exit 1
+fi
+printf '%s\n' "$fpy" | sed 's/^/  /'
+fpy_us=$(printf '%s\n' "$fpy" | sed -n 's/^bench_filterpy: median \([0-9.]*\) us per step.*/\1/p')
+awk -v f="$fpy_us" -v g="$gripd_us" 'BEGIN { printf "filterpy: %.1f \302\265s per step; gripd %.3f \302\265s; ratio %.0f\n", f, g, f / g }'
+# --- end of filterpy ---

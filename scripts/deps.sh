@@ -43,3 +43,17 @@ gripd_venv() {
 		"$dir/bin/pip" install -q --disable-pip-version-check 'cantools>=39' || return 1
 	fi
 }
+
+# gripd_venv_bench DIR: the same venv with what scripts/bench.sh's filterpy
+# comparison needs on top (numpy, scipy, filterpy), added once.  filterpy is
+# pinned (bench_filterpy.py uses its UnscentedKalmanFilter's internals) and
+# taken without its declared matplotlib, which only its plotting helpers
+# import.  The test suite does not use it.
+gripd_venv_bench() {
+	local dir=$1
+	gripd_venv "$dir" || return 1
+	if ! "$dir/bin/python" -c 'import filterpy, numpy, scipy' 2>/dev/null; then
+		"$dir/bin/pip" install -q --disable-pip-version-check numpy scipy || return 1
+		"$dir/bin/pip" install -q --disable-pip-version-check --no-deps 'filterpy==2.0.0' || return 1
+	fi
+}
