@@ -14,6 +14,6 @@ target_link_libraries(gripd-bench PRIVATE gripd_twin gripd_version)
 
 # gripd-bench's inputs and estimates as CSV, for scripts/bench_filterpy.py
 add_executable(gripd-bench-dump bench_dump.c)
-target_link_libraries(gripd-bench-dump PRIVATE gripsim_openloop)
+target_link_libraries(gripd-bench-dump PRIVATE gripd_twin)
 
 install(TARGETS gripd-example gripd-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

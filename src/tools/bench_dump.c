@@ -1,5 +1,5 @@
 /* gripd-bench-dump: gripd-bench's inputs (the built-in chicane, the
- * simulator's truth car driven open loop, same set-up and seed) run once
+ * simulator's truth car driven open loop: bench_inputs.h) run once
  * through a fresh observer, one CSV line per step: the observer_sample and
  * what observer_step made of it.  scripts/bench_filterpy.py reads it, runs
  * its filterpy twin of the filter on the same inputs and compares.
@@ -9,15 +9,7 @@
 
 #include "gripd/observer.h"
 
-#include "sim_openloop.h"
-
-/* What gripd-bench uses (src/tools/bench.c): keep them the same. */
-#define DT 0.01
-#define N_INPUTS 1000
-#define SEED 20110605u
-#define SPEED_MPS (60.0 / 3.6)
-#define STEER_AMPLITUDE_RAD 2.0
-#define ROAD_MU 1.0
+#include "bench_inputs.h"
 
 static void header(FILE *out)
 {
@@ -68,10 +60,8 @@ static void row(FILE *out, int k, const struct observer_sample *s, const struct 
 
 int main(int argc, char **argv)
 {
-	static struct sim_openloop car;
 	static struct observer o;
-	struct sim_vehicle_params svp;
-	struct sim_sensor_params ssp;
+	static struct observer_sample inputs[BENCH_INPUTS_N];
 	struct vehicle_params vp;
 	struct observer_tuning tun;
 	FILE *out = stdout;
@@ -94,18 +84,13 @@ int main(int argc, char **argv)
 		fputs("gripd-bench-dump: observer_init failed\n", stderr);
 		return 1;
 	}
-	sim_openloop_default_params(&svp, &ssp);
-	sim_openloop_init(&car, &svp, &ssp, SPEED_MPS, SEED);
+	bench_inputs_make(inputs);
 	header(out);
-	for (k = 0; k < N_INPUTS; k++) {
-		struct observer_sample s;
+	for (k = 0; k < BENCH_INPUTS_N; k++) {
 		struct observer_output e;
-		int rc;
+		int rc = observer_step(&o, &inputs[k], &e);
 
-		sim_openloop_step(&car, sim_openloop_chicane_delta(&svp, k * DT, STEER_AMPLITUDE_RAD), ROAD_MU, DT);
-		sim_openloop_sense(&car, DT, &s);
-		rc = observer_step(&o, &s, &e);
-		row(out, k, &s, &e, rc);
+		row(out, k, &inputs[k], &e, rc);
 	}
 	if (out != stdout ? fclose(out) != 0 : fflush(out) != 0) {
 		perror("gripd-bench-dump");
