@@ -26,7 +26,7 @@ void observer_tuning_defaults(struct observer_tuning *ret_t)
 {
 	/* docs/model.md, "Tuning" says where each figure comes from. */
 	memset(ret_t, 0, sizeof(*ret_t));
-	ret_t->x0_mu = GD_R(0.8);
+	ret_t->x0_mu = GD_R(1.0);
 	ret_t->p0_sd[OBS_ST_VG] = GD_R(0.5);
 	ret_t->p0_sd[OBS_ST_YAW_RATE] = GD_R(0.05);
 	ret_t->p0_sd[OBS_ST_BETA] = GD_R(0.03);
@@ -34,7 +34,7 @@ void observer_tuning_defaults(struct observer_tuning *ret_t)
 	ret_t->p0_sd[OBS_ST_FY_FR] = GD_R(500.0);
 	ret_t->p0_sd[OBS_ST_FY_RL] = GD_R(500.0);
 	ret_t->p0_sd[OBS_ST_FY_RR] = GD_R(500.0);
-	ret_t->p0_sd[OBS_ST_MU] = GD_R(0.3);
+	ret_t->p0_sd[OBS_ST_MU] = GD_R(1.0);
 	ret_t->p0_sd[OBS_ST_C_FRONT] = GD_R(0.15);
 	ret_t->p0_sd[OBS_ST_C_REAR] = GD_R(0.15);
 	ret_t->p0_sd[OBS_ST_AY_GAIN] = GD_R(0.05);
@@ -531,6 +531,8 @@ void observer_reset(struct observer *o)
 	o->grid_elapsed_s = GD_R(0.0);
 	o->grid_steps = 0;
 	o->grid_gated = 0;
+	o->relax_have = 0;
+	o->relax_elapsed_s = GD_R(0.0);
 	if (isfinite(cf) && isfinite(cr) && isfinite(pf) && isfinite(pr) && isfinite(pfr) &&
 	    pf > GD_R(0.0) && pr > GD_R(0.0) && pfr * pfr < pf * pr) {
 		u->x[OBS_ST_C_FRONT] = cf;
@@ -727,6 +729,7 @@ static void learn_zeros(struct observer *o, const struct observer_sample *in, in
 static void grid_time(struct observer *o, gd_real dt)
 {
 	o->grid_elapsed_s += dt;
+	o->relax_elapsed_s += dt;
 	o->grid_steps++;
 	mugrid_decay(&o->mu_grid, GD_R(1.0) - dt / (GRID_MEMORY_S + dt));
 }
@@ -791,6 +794,53 @@ static void grid_bias_var(const struct observer *o, gd_real ret[MUGRID_AXLES][MU
 		vb > GRID_SLIP_SD_RAD * GRID_SLIP_SD_RAD ? vb : GRID_SLIP_SD_RAD * GRID_SLIP_SD_RAD;
 }
 
+#define GRID_RELAX_GAP_S GD_R(0.5) /* a longer gap: the curve restarts in steady state */
+
+/* The tyres' forces lag their slip angles by the relaxation length: the
+ * UKF's force is relaxed, and compared with the steady-state curve it would
+ * read as saturation while the force builds up.  So the curve at every node
+ * (and its regressors) is relaxed the same way over the span since the last
+ * evidence, the steady-state values taken as linear in time between the two
+ * evidence times (first-order hold).  In place: smp's r and a hold the
+ * steady-state curve and its regressors on entry, the relaxed ones on
+ * return. */
+static void grid_relax(struct observer *o, struct mugrid_sample smp[MUGRID_AXLES], gd_real v_mps)
+{
+	gd_real t = o->relax_elapsed_s, a, keep, c0, c1;
+	int axle, i, b;
+
+	o->relax_elapsed_s = GD_R(0.0);
+	if (!o->relax_have || t > GRID_RELAX_GAP_S || t <= GD_R(0.0) || v_mps <= GD_R(0.0)) {
+		for (axle = 0; axle < MUGRID_AXLES; axle++) {
+			o->relax_ss[axle] = smp[axle];
+			o->relax_out[axle] = smp[axle];
+		}
+		o->relax_have = 1;
+		return;
+	}
+	a = v_mps * t / o->veh.relax_len_m;
+	keep = GD_EXP(-a);
+	/* y1 = keep y0 + c0 u0 + c1 u1 for u linear from u0 to u1 */
+	c1 = a > GD_R(1e-6) ? GD_R(1.0) - (GD_R(1.0) - keep) / a : a / GD_R(2.0);
+	c0 = GD_R(1.0) - keep - c1;
+	for (axle = 0; axle < MUGRID_AXLES; axle++) {
+		struct mugrid_sample *ss = &o->relax_ss[axle], *y = &o->relax_out[axle], *u1 = &smp[axle];
+
+		for (i = 0; i < MUGRID_N; i++) {
+			gd_real r = keep * y->r[i] + c0 * ss->r[i] + c1 * u1->r[i];
+
+			ss->r[i] = u1->r[i];
+			y->r[i] = u1->r[i] = r;
+			for (b = 0; b < MUGRID_BIASES; b++) {
+				gd_real x = keep * y->a[i][b] + c0 * ss->a[i][b] + c1 * u1->a[i][b];
+
+				ss->a[i][b] = u1->a[i][b];
+				y->a[i][b] = u1->a[i][b] = x;
+			}
+		}
+	}
+}
+
 /* The tyres' evidence on mu over the last elapsed_s: per axle, the force
  * the UKF estimates against the steady-state curve at each node, at the
  * estimated slip angles and the learned stiffness.  The errors of the
@@ -807,7 +857,7 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 	struct mugrid_post post;
 	gd_real ta[VEHICLE_WHEEL_N], s, c, bias[MUGRID_AXLES][MUGRID_BIASES];
 	gd_real v = u->x[OBS_ST_VG] * o->scale[OBS_ST_VG];
-	gd_real weight = elapsed_s / GRID_CORR_S;
+	gd_real weight = elapsed_s / GRID_CORR_S, f_est_axle[MUGRID_AXLES];
 	int axle, i, tries;
 
 	if (weight > GD_R(1.0))
@@ -821,6 +871,7 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 		gd_real k = u->x[sk];
 		gd_real f_est = (u->x[s0] + u->x[s1]) * sc;
 
+		f_est_axle[axle] = f_est;
 		smp[axle].v = (u->p[s0 * nx + s0] + u->p[s1 * nx + s1] + GD_R(2.0) * u->p[s0 * nx + s1]) * sc * sc +
 		              GRID_FORCE_SD_N * GRID_FORCE_SD_N + GRID_SHAPE_SHARE * GRID_SHAPE_SHARE * f_est * f_est;
 		for (i = 0; i < MUGRID_N; i++) {
@@ -838,7 +889,7 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 				fk += e * sl * ta[w];
 				fl += k * o->in.c_npr[w] * ta[w];
 			}
-			smp[axle].r[i] = f_est - f;
+			smp[axle].r[i] = f; /* the curve; the residual after relaxing */
 			smp[axle].a[i][MUGRID_BIAS_STIFFNESS] = fk;
 			/* the departure from the linear force: saturation and the
 			 * friction ellipse's share, both as uncertain as the curve */
@@ -847,6 +898,10 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 			smp[axle].a[i][MUGRID_BIAS_SLIP] = slope;
 		}
 	}
+	grid_relax(o, smp, v);
+	for (axle = 0; axle < MUGRID_AXLES; axle++)
+		for (i = 0; i < MUGRID_N; i++)
+			smp[axle].r[i] = f_est_axle[axle] - smp[axle].r[i];
 	grid_bias_var(o, bias);
 	/* one sample never moves mu by more than its sd: a sample that would
 	 * is taken with its weight scaled by sd / move (and halved after that

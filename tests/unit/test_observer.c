@@ -535,16 +535,35 @@ static void test_gap_restarts(void **state)
 /* A first step refused (no steering, or dt out of range) holds what
  * observer_init left: the prior with its spread, marked low speed — never
  * mu below mu_min or a standard deviation of 0. */
+static double truncated_mean(const struct observer_tuning *t)
+{
+	/* the prior's Gaussian on the grid's nodes, evenly spaced over
+	 * [mu_min, mu_max] (docs/model.md, "The grid") */
+	double sw = 0.0, swx = 0.0;
+	int i;
+
+	for (i = 0; i < MUGRID_N; i++) {
+		double mu = t->mu_min + (t->mu_max - t->mu_min) * i / (MUGRID_N - 1);
+		double z = (mu - t->x0_mu) / t->p0_sd[OBS_ST_MU], w = exp(-0.5 * z * z);
+
+		sw += w;
+		swx += w * mu;
+	}
+	return swx / sw;
+}
+
 static void test_refused_first_step_holds_prior(void **state)
 {
 	static struct observer o;
 	struct observer_sample in;
 	struct observer_output e;
 	struct observer_tuning t;
+	double prior;
 	int k, w;
 
 	(void)state;
 	observer_tuning_defaults(&t);
+	prior = truncated_mean(&t);
 	for (k = 0; k < 2; k++) {
 		init_default(&o);
 		memset(&in, 0, sizeof(in));
@@ -555,7 +574,7 @@ static void test_refused_first_step_holds_prior(void **state)
 		assert_true(e.status & OBS_STATUS_STEP_REFUSED);
 		assert_true(e.status & OBS_STATUS_LOW_SPEED);
 		assert_true(e.mu >= t.mu_min && e.mu <= t.mu_max);
-		assert_true(fabs((double)e.mu - (double)t.x0_mu) < 0.05);
+		assert_true(fabs((double)e.mu - prior) < 0.01);
 		assert_true(e.mu_sd > (gd_real)0.1);
 		assert_true(e.beta_sd_rad > 0 && e.vg_sd_mps > 0 && e.yaw_rate_sd_rps > 0);
 		for (w = 0; w < 4; w++)

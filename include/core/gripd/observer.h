@@ -218,6 +218,12 @@ struct observer {
 	gd_real grid_elapsed_s;        /* since the grid last took evidence */
 	uint32_t grid_steps;           /* steps since then */
 	int grid_gated;                /* an outlier since then: the next evidence is skipped */
+	/* the curve at every node relaxed as the tyres relax (docs/model.md,
+	 * "The relaxation lag"): the steady-state force and its regressors at
+	 * the last evidence, and their relaxed values */
+	struct mugrid_sample relax_ss[MUGRID_AXLES], relax_out[MUGRID_AXLES];
+	gd_real relax_elapsed_s;       /* since the relaxed curve was last advanced */
+	int relax_have;                /* relax_* hold a curve */
 	struct observer_counters n;
 	struct observer_output last;
 };
