@@ -543,8 +543,9 @@ static double truncated_mean(const struct observer_tuning *t)
 	int i;
 
 	for (i = 0; i < MUGRID_N; i++) {
-		double mu = t->mu_min + (t->mu_max - t->mu_min) * i / (MUGRID_N - 1);
-		double z = (mu - t->x0_mu) / t->p0_sd[OBS_ST_MU], w = exp(-0.5 * z * z);
+		double lo = (double)t->mu_min, hi = (double)t->mu_max;
+		double mu = lo + (hi - lo) * (double)i / (MUGRID_N - 1);
+		double z = (mu - (double)t->x0_mu) / (double)t->p0_sd[OBS_ST_MU], w = exp(-0.5 * z * z);
 
 		sw += w;
 		swx += w * mu;
