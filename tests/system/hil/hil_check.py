@@ -53,14 +53,13 @@ START_UNANSWERED_MAX = 5         # triggers before gripd's first step (it needs 
 # run (kernel receive times instead of the log's, a few per cent), never
 # looser than that; where gripd meets a target offline the target is the limit.
 TARGETS = {'beta_deg': 0.3, 'fy11_n': 250.0, 'fy12_n': 250.0, 'fy21_n': 250.0, 'fy22_n': 250.0, 'mu': 0.07}
-# Offline, tests/system/hil/gripd-hil.conf, seed 1 (measured 2026-12-16, mu's grid
-# posterior with the stiffness, shape and sideslip biases marginalised):
-# beta 0.074 deg, Fy 46.2 / 41.1 / 95.7 / 85.1 N, mu 0.167 (target 0.07
-# missed: mu sits near its prior 0.8 against the truth's 1.0, on the straight
-# before the course and through it, since at 60 % of the grip a tyre of
-# unknown shape does not tell mu 0.8 from 1.0: docs/model.md, "Honest mu";
-# 0.140 from the start of lateral excitation). mu's limit: 0.167 + 10 %.
-LIMITS = {'beta_deg': 0.3, 'fy11_n': 250.0, 'fy12_n': 250.0, 'fy21_n': 250.0, 'fy22_n': 250.0, 'mu': 0.184}
+# Offline, tests/system/hil/gripd-hil.conf, seed 1 (measured 2026-12-17, mu's grid
+# comparing the relaxed force with the relaxed curve, prior N(1.0, 1.0)):
+# beta 0.071 deg, Fy 46.8 / 41.6 / 99.6 / 88.9 N, mu 0.152 (target 0.07
+# missed over the whole run: on the 4.4 s of straight road before the course
+# nothing tells mu and it sits at its prior's mean 0.74; 0.068 from the start
+# of lateral excitation: docs/model.md, "Honest mu"). mu's limit: 0.152 + 10 %.
+LIMITS = {'beta_deg': 0.3, 'fy11_n': 250.0, 'fy12_n': 250.0, 'fy21_n': 250.0, 'fy22_n': 250.0, 'mu': 0.167}
 # live against offline on the recorded traffic: sets that may differ by more
 # than one step of a signal's resolution (see same_as_offline)
 LIVE_DIFFER_MAX = 3
