@@ -599,8 +599,46 @@ static void grid_bias_var(const struct twin *t, double d[2][TWIN_BIASES])
 	d[0][2] = d[1][2] = fmax(t->p[TWIN_BETA][TWIN_BETA], 0.005 * 0.005);
 }
 
-/* Each axle's estimated force against the steady-state curve at every node,
- * at the estimated slip; one period's evidence moves mu by at most its sd. */
+/* The tyre relaxes: y' = (V / sigma) (u - y).  Over the span T since the
+ * last evidence, with u taken as a straight line from its old value to its
+ * new one, the exact solution is
+ *   y(T) = e^-a y(0) + (1 - e^-a) u(0) + (u(T) - u(0)) (1 - (1 - e^-a) / a),
+ * a = V T / sigma.  The node's curve and its regressors go through it; after a
+ * gap of more than 0.5 s they start again at the steady state. */
+static double relax_one(double y0, double u0, double u1, double a)
+{
+	double e = exp(-a);
+	double ramp = a > 1e-6 ? 1.0 - (1.0 - e) / a : a / 2.0; /* its limit for small a */
+
+	return e * y0 + (1.0 - e) * u0 + (u1 - u0) * ramp;
+}
+
+static void grid_relax(struct twin *t, struct twin_sample *smp, double v)
+{
+	double dt = t->relax_elapsed_s, a = v * dt / t->car.relax_len;
+	int axle, i, j, restart = !t->relax_have || dt > 0.5 || dt <= 0.0 || v <= 0.0;
+
+	t->relax_elapsed_s = 0.0;
+	t->relax_have = 1;
+	for (axle = 0; axle < 2; axle++)
+		for (i = 0; i < TWIN_GRID_N; i++) {
+			double f = smp[axle].r[i];
+
+			t->rel_f[axle][i] = restart ? f : relax_one(t->rel_f[axle][i], t->ss_f[axle][i], f, a);
+			t->ss_f[axle][i] = f;
+			for (j = 0; j < TWIN_BIASES; j++) {
+				double x = smp[axle].a[i][j];
+
+				t->rel_a[axle][i][j] = restart ? x : relax_one(t->rel_a[axle][i][j], t->ss_a[axle][i][j], x, a);
+				t->ss_a[axle][i][j] = x;
+				smp[axle].a[i][j] = t->rel_a[axle][i][j];
+			}
+		}
+}
+
+/* Each axle's estimated force against the curve at every node, relaxed as
+ * the tyre relaxes, at the estimated slip; one period's evidence moves mu by
+ * at most its sd. */
 static void grid_evidence(struct twin *t, const struct twin_u *u, double elapsed, double mu_lb)
 {
 	const struct twin_car *c = &t->car;
@@ -631,11 +669,19 @@ static void grid_evidence(struct twin *t, const struct twin_u *u, double elapsed
 				fk += e * sl * ta[wh];
 				fl += k * cs[wh] * ta[wh];
 			}
-			smp[axle].r[i] = f_est - f;
+			smp[axle].r[i] = f; /* the curve for now: the residual once relaxed */
 			smp[axle].a[i][0] = fk;
 			smp[axle].a[i][1] = fl - f;
 			smp[axle].a[i][2] = slope;
 		}
+	}
+	grid_relax(t, smp, t->x[TWIN_VG] * VG_UNIT);
+	for (axle = 0; axle < 2; axle++) {
+		int s0 = TWIN_FY_FL + 2 * axle;
+		double f_est = (t->x[s0] + t->x[s0 + 1]) * t->scale[s0];
+
+		for (i = 0; i < TWIN_GRID_N; i++)
+			smp[axle].r[i] = f_est - t->rel_f[axle][i];
 	}
 	grid_bias_var(t, d);
 	for (tries = 0; tries < 8; tries++) {
@@ -991,6 +1037,7 @@ int twin_step(struct twin *t, const struct observer_sample *in, struct twin_outp
 	if (t->low_speed) {
 		if (vx <= t->v_resume) {
 			t->grid_elapsed_s += dt;
+			t->relax_elapsed_s += dt;
 			t->grid_steps++;
 			grid_decay(&t->grid, 1.0 - dt / (2.0 + dt));
 			mu_to_ukf(t);
@@ -1004,6 +1051,7 @@ int twin_step(struct twin *t, const struct observer_sample *in, struct twin_outp
 	/* predict: time passes for mu's evidence, mu enters at the grid's mean
 	 * and variance; the slow states' means stay as they were */
 	t->grid_elapsed_s += dt;
+	t->relax_elapsed_s += dt;
 	t->grid_steps++;
 	grid_decay(&t->grid, 1.0 - dt / (2.0 + dt));
 	mu_to_ukf(t);

@@ -87,6 +87,12 @@ struct twin {
 	struct twin_grid grid;
 	double grid_elapsed_s;
 	int grid_steps, grid_gated;
+	/* the curve at every node and its regressors, steady state at the last
+	 * evidence (ss) and relaxed as the tyres relax (rel) */
+	double ss_f[2][TWIN_GRID_N], ss_a[2][TWIN_GRID_N][TWIN_BIASES];
+	double rel_f[2][TWIN_GRID_N], rel_a[2][TWIN_GRID_N][TWIN_BIASES];
+	double relax_elapsed_s;
+	int relax_have;
 };
 
 struct twin_output {
