@@ -78,8 +78,8 @@ class Vehicle:
 
 class Tuning:
     """observer_tuning_defaults (src/core/observer.c)."""
-    x0_mu = 0.8
-    p0_sd = [0.5, 0.05, 0.03, 0.3, 0.15, 0.15, 500.0, 500.0, 500.0, 500.0]
+    x0_mu = 1.0
+    p0_sd = [0.5, 0.05, 0.03, 1.0, 0.15, 0.15, 500.0, 500.0, 500.0, 500.0]
     q_sd = [0.02, 0.02, 0.003, 0.1, 2e-4, 2e-4, 800.0, 800.0, 800.0, 800.0]
     r_sd = [0.05, 0.004, 0.12]
     alpha, beta, kappa = 1.0, 2.0, 0.0
@@ -363,6 +363,7 @@ class Observer:
         self.mu_gate = [0.0, t.mu_gate_nis * 10.83 / 16.27, t.mu_gate_nis * 13.82 / 16.27, t.mu_gate_nis]
         self.grid = MuGrid(t.mu_min, t.mu_max, t.x0_mu, t.p0_sd[MU])
         self.grid_elapsed, self.grid_steps, self.grid_gated = 0.0, 0, False
+        self.relax_elapsed, self.relax_ss, self.relax_out = 0.0, None, None
         self.capped = self.gated = self.evidence = 0  # what the run exercised
         l = p.l1 + p.l2
         k_us = p.m / l * (p.l2 / (2 * p.c_front) - p.l1 / (2 * p.c_rear)) * p.ratio
@@ -483,6 +484,7 @@ class Observer:
 
     def grid_time(self, dt):
         self.grid_elapsed += dt
+        self.relax_elapsed += dt
         self.grid_steps += 1
         self.grid.decay(1.0 + (1.0 if self.mutate == 'forget-sign' else -1.0) * dt / (GRID_MEMORY + dt))
 
@@ -491,6 +493,24 @@ class Observer:
         vb = max(u.P[BETA, BETA], GRID_SLIP_SD ** 2)
         return [[u.P[CF, CF] / u.x[CF] ** 2, GRID_SHAPE_VAR, vb],
                 [u.P[CR, CR] / u.x[CR] ** 2, GRID_SHAPE_VAR, vb]]
+
+    def grid_relax(self, smp, v):
+        """grid_relax: every node's curve and regressors relaxed as the
+        tyre relaxes, a first-order hold over the span since the last
+        evidence; steady state again after a gap of more than 0.5 s."""
+        t, self.relax_elapsed = self.relax_elapsed, 0.0
+        now = [(f, A) for _, f, A, _ in smp]
+        if self.relax_ss is None or t > 0.5 or t <= 0.0 or v <= 0.0:
+            out = now
+        else:
+            a = v * t / self.p.relax_len
+            keep = math.exp(-a)
+            c1 = 1.0 - (1.0 - keep) / a if a > 1e-6 else a / 2.0
+            c0 = 1.0 - keep - c1
+            out = [(keep * yf + c0 * sf + c1 * f, keep * yA + c0 * sA + c1 * A)
+                   for (yf, yA), (sf, sA), (f, A) in zip(self.relax_out, self.relax_ss, now)]
+        self.relax_ss, self.relax_out = now, out
+        return [(f_est - f, A, var) for (f_est, _, _, var), (f, A) in zip(smp, out)]
 
     def grid_evidence(self, elapsed, mu_lb):
         """grid_evidence: each axle's estimated force against the curve at
@@ -532,7 +552,8 @@ class Observer:
                 fk += e * sl * ta[w]
                 fl += cw * ta[w]
             A = np.stack([fk, fl - f, slope], axis=1)
-            smp.append((f_est - f, A, var))
+            smp.append((f_est, f, A, var))
+        smp = self.grid_relax(smp, v)
         bias = self.grid_bias_var()
         for tries in range(8):
             post = g.candidate(smp, weight, bias, mu_lb)
