@@ -239,12 +239,12 @@ int canio_recv(struct canio *c, struct canio_rx *ret)
 	return 0;
 }
 
-int canio_send(struct canio *c, const struct canframe *f)
+/* The project's frame as the kernel's, checked as canio_send() documents;
+ * *ret_mtu: the bytes to write. */
+static int to_kernel(const struct canio *c, const struct canframe *f, struct canfd_frame *k,
+		     size_t *ret_mtu)
 {
 	bool fd = f->flags & CANFRAME_FD, extended = f->flags & CANFRAME_EXTENDED;
-	struct canfd_frame k;
-	size_t mtu = fd ? CANFD_MTU : CAN_MTU;
-	ssize_t n;
 
 	if (f->flags & (CANFRAME_REMOTE | CANFRAME_ERROR))
 		return -EINVAL;
@@ -254,30 +254,112 @@ int canio_send(struct canio *c, const struct canframe *f)
 		return -EINVAL;
 	if (f->id > (extended ? CAN_EFF_MASK : CAN_SFF_MASK))
 		return -EINVAL;
-	memset(&k, 0, sizeof(k));
-	k.can_id = f->id | (extended ? CAN_EFF_FLAG : 0U);
-	k.len = f->len;
+	memset(k, 0, sizeof(*k));
+	k->can_id = f->id | (extended ? CAN_EFF_FLAG : 0U);
+	k->len = f->len;
 	if (fd)
-		k.flags = (uint8_t)(((f->flags & CANFRAME_BRS) ? CANFD_BRS : 0) |
-				    ((f->flags & CANFRAME_ESI) ? CANFD_ESI : 0));
-	memcpy(k.data, f->data, f->len);
+		k->flags = (uint8_t)(((f->flags & CANFRAME_BRS) ? CANFD_BRS : 0) |
+				     ((f->flags & CANFRAME_ESI) ? CANFD_ESI : 0));
+	memcpy(k->data, f->data, f->len);
+	*ret_mtu = fd ? CANFD_MTU : CAN_MTU;
+	return 0;
+}
 
-	n = send(c->fd, &k, mtu, MSG_DONTWAIT | MSG_NOSIGNAL);
-	if (n < 0) {
-		int e = errno;
+/* Counts a refused send (errno e) and returns it as canio_send() does. */
+static int send_failed(struct canio *c, int e)
+{
+	if (e == EAGAIN || e == ENOBUFS)
+		c->stats.tx_dropped++;
+	else
+		c->stats.tx_errors++;
+	return -e;
+}
 
-		if (e == EAGAIN || e == ENOBUFS)
-			c->stats.tx_dropped++;
-		else
-			c->stats.tx_errors++;
-		return -e;
-	}
-	if ((size_t)n != mtu) {
+/* Counts a send that wrote n of mtu bytes. */
+static int send_done(struct canio *c, size_t n, size_t mtu)
+{
+	if (n != mtu) {
 		c->stats.tx_errors++;
 		return -EIO;
 	}
 	c->stats.tx_frames++;
 	return 0;
+}
+
+int canio_send(struct canio *c, const struct canframe *f)
+{
+	struct canfd_frame k;
+	size_t mtu;
+	ssize_t n;
+	int r = to_kernel(c, f, &k, &mtu);
+
+	if (r < 0)
+		return r;
+	n = send(c->fd, &k, mtu, MSG_DONTWAIT | MSG_NOSIGNAL);
+	if (n < 0)
+		return send_failed(c, errno);
+	return send_done(c, (size_t)n, mtu);
+}
+
+/* Up to CANIO_SEND_MAX frames. sendmmsg() reports an error only when its
+ * first message failed; after a partial send its count says where the rest
+ * begins, and the next call names the error of the first frame that did
+ * not go (or sends it, if the queue drained meanwhile). */
+static size_t send_chunk(struct canio *c, const struct canframe *frames, size_t n, int *ret_status)
+{
+	struct canfd_frame k[CANIO_SEND_MAX];
+	struct iovec iov[CANIO_SEND_MAX];
+	struct mmsghdr msg[CANIO_SEND_MAX];
+	size_t at[CANIO_SEND_MAX]; /* msg[j] is frames[at[j]] */
+	size_t m = 0, i, j, sent = 0;
+	int r;
+
+	memset(msg, 0, n * sizeof(msg[0]));
+	for (i = 0; i < n; i++) {
+		r = to_kernel(c, &frames[i], &k[m], &iov[m].iov_len);
+		if (ret_status != NULL)
+			ret_status[i] = r;
+		if (r < 0)
+			continue;
+		iov[m].iov_base = &k[m];
+		msg[m].msg_hdr.msg_iov = &iov[m];
+		msg[m].msg_hdr.msg_iovlen = 1;
+		at[m++] = i;
+	}
+	for (j = 0; j < m;) {
+		r = sendmmsg(c->fd, &msg[j], (unsigned int)(m - j), MSG_DONTWAIT | MSG_NOSIGNAL);
+		if (r <= 0) {
+			/* msg[j] failed (a count of 0 cannot happen: taken as EIO
+			 * so that the loop always moves on) */
+			r = send_failed(c, r < 0 ? errno : EIO);
+			if (ret_status != NULL)
+				ret_status[at[j]] = r;
+			j++;
+			continue;
+		}
+		for (i = j; i < j + (size_t)r; i++) {
+			int st = send_done(c, msg[i].msg_len, iov[i].iov_len);
+
+			if (ret_status != NULL)
+				ret_status[at[i]] = st;
+			if (st == 0)
+				sent++;
+		}
+		j += (size_t)r;
+	}
+	return sent;
+}
+
+size_t canio_send_set(struct canio *c, const struct canframe *frames, size_t n, int *ret_status)
+{
+	size_t done, sent = 0;
+
+	for (done = 0; done < n; done += CANIO_SEND_MAX) {
+		size_t chunk = n - done < CANIO_SEND_MAX ? n - done : CANIO_SEND_MAX;
+
+		sent += send_chunk(c, frames + done, chunk, ret_status != NULL ? ret_status + done : NULL);
+	}
+	return sent;
 }
 
 void canio_close(struct canio *c)

@@ -1,5 +1,7 @@
-/* canio: argument checks, error sentences and error-frame decoding. Real
- * sockets are exercised by the vcan bench; here the kernel may have no CAN. */
+/* canio: argument checks, error sentences, error-frame decoding, and a set
+ * sent through a socket pair that stands in for CAN_RAW (canio_send_set
+ * stopped part-way by a full queue). Real CAN sockets are exercised by
+ * canio_vcan and the vcan bench; here the kernel may have no CAN. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -10,6 +12,8 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "gripd/canio.h"
 
@@ -56,6 +60,125 @@ static void test_strerror(void **state)
 	assert_non_null(canio_strerror(-EIO));
 }
 
+static struct canframe data_frame(uint32_t id, uint8_t seed)
+{
+	struct canframe f;
+	uint8_t i;
+
+	memset(&f, 0, sizeof(f));
+	f.id = id;
+	f.len = 8;
+	for (i = 0; i < 8; i++)
+		f.data[i] = (uint8_t)(seed + 31 * i);
+	return f;
+}
+
+/* A canio on one end of a datagram socket pair: what canio_send_set writes
+ * is read back from the other end, one CAN_MTU datagram per frame. */
+static void pair_open(struct canio *c, int *ret_peer, int sndbuf)
+{
+	int sv[2];
+
+	assert_int_equal(socketpair(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0, sv), 0);
+	if (sndbuf > 0)
+		assert_int_equal(setsockopt(sv[0], SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof(sndbuf)), 0);
+	memset(c, 0, sizeof(*c));
+	c->fd = sv[0];
+	*ret_peer = sv[1];
+}
+
+/* Reads the frames waiting at the peer into ids[] (their can_id), checking
+ * each one's bytes against data_frame(id, seed of its id). */
+static int pair_read(int peer, uint32_t *ids, int max)
+{
+	struct can_frame k;
+	int n = 0;
+
+	while (n < max && read(peer, &k, sizeof(k)) == (ssize_t)CAN_MTU) {
+		struct canframe want = data_frame(k.can_id & CAN_SFF_MASK, (uint8_t)k.can_id);
+
+		assert_int_equal(k.len, 8);
+		assert_memory_equal(k.data, want.data, 8);
+		ids[n++] = k.can_id;
+	}
+	return n;
+}
+
+static void test_send_set_in_order(void **state)
+{
+	/* the seed of each is its id's low byte, as pair_read checks */
+	struct canframe set[4] = { data_frame(0x300, 0x00), data_frame(0x301, 0x01), data_frame(0x302, 0x02),
+				   data_frame(0x303, 0x03) };
+	int st[4] = { 1, 1, 1, 1 };
+	uint32_t ids[8];
+	struct canio c;
+	int peer;
+
+	(void)state;
+	set[1].flags |= CANFRAME_REMOTE;  /* refused alone: EINVAL */
+	set[2].flags |= CANFRAME_FD;      /* not an FD socket: EPROTONOSUPPORT */
+	set[2].len = 8;
+	pair_open(&c, &peer, 0);
+	assert_int_equal(canio_send_set(&c, set, 4, st), 2);
+	assert_int_equal(st[0], 0);
+	assert_int_equal(st[1], -EINVAL);
+	assert_int_equal(st[2], -EPROTONOSUPPORT);
+	assert_int_equal(st[3], 0);
+	assert_int_equal(c.stats.tx_frames, 2);
+	assert_int_equal(c.stats.tx_dropped + c.stats.tx_errors, 0); /* refused before the kernel */
+	assert_int_equal(pair_read(peer, ids, 8), 2);
+	assert_int_equal(ids[0], 0x300);
+	assert_int_equal(ids[1], 0x303);
+	/* no statuses wanted */
+	assert_int_equal(canio_send_set(&c, set, 1, NULL), 1);
+	assert_int_equal(pair_read(peer, ids, 8), 1);
+	assert_int_equal(canio_send_set(&c, set, 0, st), 0);
+	close(peer);
+	canio_close(&c);
+}
+
+/* A queue that holds a few frames only: sendmmsg sends some and stops; every
+ * frame after is tried and refused (EAGAIN, counted in tx_dropped), none is
+ * lost unaccounted, and what went out is the set's head in order. More than
+ * CANIO_SEND_MAX frames go in several sendmmsg calls. */
+static void test_send_set_full_queue(void **state)
+{
+	enum { N = CANIO_SEND_MAX + 5 };
+	struct canframe set[N];
+	int st[N];
+	uint32_t ids[N];
+	struct canio c;
+	int peer, i, sent, refused = 0, got;
+
+	(void)state;
+	for (i = 0; i < N; i++)
+		set[i] = data_frame((uint32_t)(0x100 + i), (uint8_t)(0x100 + i));
+	pair_open(&c, &peer, 1); /* the kernel's minimum send buffer */
+	sent = (int)canio_send_set(&c, set, N, st);
+	for (i = 0; i < N; i++) {
+		if (i < sent) {
+			assert_int_equal(st[i], 0);
+		} else {
+			assert_int_equal(st[i], -EAGAIN);
+			refused++;
+		}
+	}
+	print_message("set of %d into a full queue: %d sent, %d refused\n", N, sent, refused);
+	assert_true(sent > 0 && sent < CANIO_SEND_MAX); /* stopped part-way in the first call */
+	assert_int_equal((int)c.stats.tx_frames, sent);
+	assert_int_equal((int)c.stats.tx_dropped, refused);
+	assert_int_equal(c.stats.tx_errors, 0);
+	got = pair_read(peer, ids, N);
+	assert_int_equal(got, sent);
+	for (i = 0; i < got; i++)
+		assert_int_equal(ids[i], 0x100 + (uint32_t)i);
+	/* drained: a whole set goes again */
+	assert_int_equal(canio_send_set(&c, set, 3, st), 3);
+	assert_int_equal(pair_read(peer, ids, N), 3);
+	close(peer);
+	canio_close(&c);
+}
+
 static void test_decode_error(void **state)
 {
 	struct canframe f;
@@ -99,6 +222,8 @@ int main(void)
 		cmocka_unit_test(test_argument_checks),
 		cmocka_unit_test(test_strerror),
 		cmocka_unit_test(test_decode_error),
+		cmocka_unit_test(test_send_set_in_order),
+		cmocka_unit_test(test_send_set_full_queue),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

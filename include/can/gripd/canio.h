@@ -94,6 +94,17 @@ int canio_recv(struct canio *c, struct canio_rx *ret);
  * (remote, error, length), -EPROTONOSUPPORT for FD on a classic socket. */
 int canio_send(struct canio *c, const struct canframe *f);
 
+/* Frames canio_send_set() hands the kernel in one sendmmsg(). */
+#define CANIO_SEND_MAX 16
+
+/* Sends frames[0..n) in order, CANIO_SEND_MAX at a time in one sendmmsg()
+ * each (more calls only after a refused frame). Each frame is judged and
+ * counted as canio_send() would judge and count it, and a refused frame does
+ * not stop the ones after it; unless ret_status is NULL, ret_status[i] is
+ * what canio_send() would have returned for frames[i] (0 when sent). Returns
+ * the number of frames sent. */
+size_t canio_send_set(struct canio *c, const struct canframe *frames, size_t n, int *ret_status);
+
 void canio_close(struct canio *c);
 
 /* A sentence for an error canio_open() returned, for the daemon's log

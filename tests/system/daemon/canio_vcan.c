@@ -2,7 +2,8 @@
  * passes exactly the ids asked for (standard and extended apart, no remote
  * frames), receive times come from the kernel, frames the kernel dropped
  * when the socket queue overflowed are counted exactly (SO_RXQ_OVFL:
- * received + dropped = sent), frames go out and come back unchanged.
+ * received + dropped = sent), frames go out and come back unchanged, one at
+ * a time and as a set (canio_send_set: in order, a refused frame alone).
  * Usage: canio_vcan IFACE */
 #include <errno.h>
 #include <linux/can.h>
@@ -176,6 +177,88 @@ int main(int argc, char **argv)
 		      "received + dropped != sent");
 		CHECK(tx.stats.tx_dropped == (uint64_t)tries, "tx_dropped %llu, refusals %d",
 		      (unsigned long long)tx.stats.tx_dropped, tries);
+	}
+
+	/* 3. A set in one call (canio_send_set, sendmmsg): in order, a frame
+	 * that cannot be sent refused alone, the ones after it still sent. */
+	{
+		struct canframe set[3] = { frame(0x0B1, false, 8, 0x31), frame(0x0B1, false, 8, 0x32),
+					   frame(0x0B1, true, 2, 0x33) };
+		int st[3] = { 1, 1, 1 };
+		uint64_t tx0 = tx.stats.tx_frames;
+		size_t sent;
+
+		set[1].flags |= CANFRAME_REMOTE; /* canio sends data frames only */
+		sent = canio_send_set(&tx, set, 3, st);
+		CHECK(sent == 2 && st[0] == 0 && st[1] == -EINVAL && st[2] == 0,
+		      "canio_send_set: %zu sent, statuses %d %d %d (expected 2: 0 -EINVAL 0)", sent, st[0], st[1],
+		      st[2]);
+		CHECK(tx.stats.tx_frames - tx0 == 2, "canio_send_set: tx_frames +%llu, expected +2",
+		      (unsigned long long)(tx.stats.tx_frames - tx0));
+		n = drain(&rx, got, 64);
+		CHECK(n == 2 && got[0].frame.id == 0x0B1 && !(got[0].frame.flags & CANFRAME_EXTENDED) &&
+			      memcmp(got[0].frame.data, set[0].data, 8) == 0 &&
+			      (got[1].frame.flags & CANFRAME_EXTENDED) && got[1].frame.len == 2 &&
+			      memcmp(got[1].frame.data, set[2].data, 2) == 0,
+		      "canio_send_set: %d frames came back, expected the first and the third in order", n);
+		printf("canio_vcan: set: 3 frames in one call, the remote one refused (EINVAL), %d received in order\n",
+		       n);
+	}
+
+	/* 4. Sets into an overflowing receive queue, nothing read meanwhile:
+	 * every frame of every set is sent or refused (vcan refuses none: it
+	 * drops at the receiver; test_canio makes sendmmsg stop part-way), each
+	 * counted once, the statuses agree with the counters, and received +
+	 * dropped = sent. */
+	{
+		struct canframe set[CANIO_SEND_MAX];
+		int st[CANIO_SEND_MAX];
+		uint64_t tx0 = tx.stats.tx_frames, drop0 = tx.stats.tx_dropped, kdrop0 = rx.stats.rx_dropped;
+		uint64_t sent = 0, refused = 0, other = 0, partial = 0, recvd = 0;
+		size_t got_sent;
+		int s, j;
+
+		for (s = 0; s < 500; s++) {
+			int ok = 0;
+
+			for (j = 0; j < CANIO_SEND_MAX; j++)
+				set[j] = frame(0x0B1, false, 8, (uint8_t)(s + j));
+			got_sent = canio_send_set(&tx, set, CANIO_SEND_MAX, st);
+			for (j = 0; j < CANIO_SEND_MAX; j++) {
+				if (st[j] == 0)
+					ok++;
+				else if (st[j] == -EAGAIN || st[j] == -ENOBUFS)
+					refused++;
+				else
+					other++;
+			}
+			CHECK(got_sent == (size_t)ok, "set %d: %zu reported sent, %d statuses 0", s, got_sent, ok);
+			sent += (uint64_t)ok;
+			if (ok > 0 && ok < CANIO_SEND_MAX)
+				partial++;
+			if (ok == 0)
+				usleep(200);
+		}
+		usleep(200000);
+		while (canio_recv(&rx, &got[0]) == 0)
+			recvd++;
+		f = frame(0x0B1, false, 8, 0xBB); /* carries the kernel's drop count */
+		if (canio_send(&tx, &f) == 0)
+			sent++;
+		usleep(50000);
+		while (canio_recv(&rx, &got[0]) == 0)
+			recvd++;
+		printf("canio_vcan: sets: %d sets of %d, %llu frames sent, %llu refused (queue full; %llu sets "
+		       "partly sent), %llu received, %llu dropped by the kernel\n",
+		       s, CANIO_SEND_MAX, (unsigned long long)sent, (unsigned long long)refused,
+		       (unsigned long long)partial, (unsigned long long)recvd,
+		       (unsigned long long)(rx.stats.rx_dropped - kdrop0));
+		CHECK(other == 0, "%llu frames refused with another error", (unsigned long long)other);
+		CHECK(tx.stats.tx_frames - tx0 == sent, "tx_frames +%llu, %llu sent",
+		      (unsigned long long)(tx.stats.tx_frames - tx0), (unsigned long long)sent);
+		CHECK(tx.stats.tx_dropped - drop0 == refused, "tx_dropped +%llu, %llu refused",
+		      (unsigned long long)(tx.stats.tx_dropped - drop0), (unsigned long long)refused);
+		CHECK(recvd + (rx.stats.rx_dropped - kdrop0) == sent, "received + dropped != sent");
 	}
 
 	canio_close(&rx);
