@@ -150,15 +150,22 @@ static void can_unwatch(struct loop *l, int idx)
 		epoll_ctl(l->epfd, EPOLL_CTL_DEL, lc->out->fd, NULL);
 }
 
+/* A set goes out in one sendmmsg(). */
+_Static_assert(SERVICE_OUT_MAX <= CANIO_SEND_MAX, "an estimate set fits one canio_send_set call");
+
 static void send_out(struct loop *l, const struct service_out *o)
 {
 	struct daemon *d = l->d;
 	struct canio *out = l->can[d->active].out;
+	int st[SERVICE_OUT_MAX];
 	bool announce;
 	int i, r;
 
+	if (o->n <= 0)
+		return;
+	canio_send_set(out, o->frames, (size_t)o->n, st);
 	for (i = 0; i < o->n; i++) {
-		r = canio_send(out, &o->frames[i]);
+		r = st[i];
 		if (r == -EAGAIN || r == -ENOBUFS) {
 			d->n.send_dropped++;
 			if (log_burst_ok(d->n.send_dropped, &announce))
