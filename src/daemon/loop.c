@@ -1,7 +1,8 @@
 /* loop: the live daemon — one thread, one epoll set over the CAN socket(s),
  * a signalfd (SIGTERM/SIGINT stop, SIGHUP reloads, SIGUSR1 logs the
  * counters), a timerfd at the service's next deadline (input timeouts,
- * heartbeats while the trigger is lost) and a timerfd for the systemd
+ * heartbeats while the trigger is lost; set only when that moves earlier,
+ * see arm_deadline) and a timerfd for the systemd
  * watchdog, which is fed from this same loop so that a stuck loop is seen.
  *
  * The service's clock is CLOCK_BOOTTIME: monotonic like CLOCK_MONOTONIC (an
@@ -48,6 +49,7 @@ struct loop {
 	struct service_out o;
 	unsigned long long drop_events; /* reads that found new kernel drops */
 	int64_t suspended_us;    /* CLOCK_BOOTTIME - CLOCK_MONOTONIC: the time suspended so far */
+	int64_t armed_us;        /* deadline_fd's expiry (CLOCK_BOOTTIME us), DEADLINE_NONE: none */
 };
 
 static int64_t clock_us(clockid_t id)
@@ -182,20 +184,31 @@ static void send_out(struct loop *l, const struct service_out *o)
 	}
 }
 
-/* Arms the deadline timer at the service's next deadline (CLOCK_BOOTTIME us). */
+/* The deadline timer is one-shot at an absolute CLOCK_BOOTTIME time and is
+ * set only when the service's next deadline comes before the armed one, or
+ * nothing is armed: most frames only move a deadline later (an input's
+ * timeout starts again), and a timer that then fires early finds nothing due
+ * (service_on_timer may run more often than needed) and is set anew at the
+ * deadline of that moment, so each timeout is still handled when it falls
+ * due. DEADLINE_NONE: not armed (never set, fired, or a reload). */
+#define DEADLINE_NONE INT64_MAX
+
+/* Arms the deadline timer at the service's next deadline (CLOCK_BOOTTIME us)
+ * when that is earlier than the armed one. */
 static void arm_deadline(struct loop *l)
 {
 	int64_t due = service_next_deadline(&daemon_current(l->d)->service);
 	struct itimerspec its;
 
+	if (due == INT64_MAX || due >= l->armed_us)
+		return; /* none, or the armed timer comes first: it fires, then is set anew */
+	if (due < 1)
+		due = 1; /* zero would disarm */
 	memset(&its, 0, sizeof(its));
-	if (due != INT64_MAX) {
-		if (due < 1)
-			due = 1; /* zero would disarm */
-		its.it_value.tv_sec = (time_t)(due / 1000000);
-		its.it_value.tv_nsec = (long)(due % 1000000) * 1000;
-	}
-	timerfd_settime(l->deadline_fd, TFD_TIMER_ABSTIME, &its, NULL);
+	its.it_value.tv_sec = (time_t)(due / 1000000);
+	its.it_value.tv_nsec = (long)(due % 1000000) * 1000;
+	if (timerfd_settime(l->deadline_fd, TFD_TIMER_ABSTIME, &its, NULL) == 0)
+		l->armed_us = due;
 }
 
 static void drain_can(struct loop *l, struct canio *c)
@@ -313,6 +326,7 @@ static void reload(struct loop *l)
 	log_msg(LOG_NOTICE, "SIGHUP: %s reloaded, the estimator restarts", d->opt.config_path);
 	notify_send(&l->notify, "READY=1");
 	status(l, "reloaded");
+	l->armed_us = DEADLINE_NONE; /* set it for the new service, over the old one's */
 	arm_deadline(l);
 }
 
@@ -352,6 +366,7 @@ int loop_run(struct daemon *d)
 	memset(&l, 0, sizeof(l));
 	l.d = d;
 	l.suspended_us = now_service_us() - clock_us(CLOCK_MONOTONIC);
+	l.armed_us = DEADLINE_NONE;
 	l.epfd = l.sigfd = l.deadline_fd = l.watchdog_fd = l.state_fd = -1;
 	l.can[0].in.fd = l.can[1].in.fd = -1;
 
@@ -433,6 +448,7 @@ int loop_run(struct daemon *d)
 			case SRC_DEADLINE:
 				if (read(l.deadline_fd, &ticks, sizeof(ticks)) < 0 && errno == EAGAIN)
 					break;
+				l.armed_us = DEADLINE_NONE; /* one-shot: it fired */
 				daemon_timer(d, now_service_us(), &l.o);
 				send_out(&l, &l.o);
 				arm_deadline(&l);
