@@ -329,22 +329,30 @@ int candump_line_set(struct candump_line *ret, const struct canframe *f, const c
 	return 0;
 }
 
-int candump_format(const struct candump_line *l, char *buf, size_t size)
+/* What candump_format refuses of the line itself (interface, time, mark);
+ * *ret_iflen: the interface name's length. */
+static int check_line(const struct candump_line *l, size_t *ret_iflen)
 {
 	const struct canframe *f = &l->frame;
-	bool extended = f->flags & CANFRAME_EXTENDED, error = f->flags & CANFRAME_ERROR;
-	bool fd = f->flags & CANFRAME_FD, remote = f->flags & CANFRAME_REMOTE;
-	char spare[CANDUMP_TEXT_MAX];
-	char *tmp = size >= CANDUMP_TEXT_MAX ? buf : spare; /* buf untouched on -ENOSPC */
-	size_t n = 0, iflen;
-	unsigned k, nibble;
+	size_t iflen = strnlen(l->ifname, CANDUMP_IFNAME_MAX);
 
-	iflen = strnlen(l->ifname, CANDUMP_IFNAME_MAX);
 	if (iflen == 0 || iflen >= CANDUMP_IFNAME_MAX)
 		return -EINVAL;
 	if (l->sec_digits > CANDUMP_SEC_DIGITS_MAX ||
 	    f->time_us / 1000000u >= 1000000000000u /* 10^CANDUMP_SEC_DIGITS_MAX */)
 		return -EINVAL;
+	if (l->dir && l->dir != 'R' && l->dir != 'T')
+		return -EINVAL;
+	*ret_iflen = iflen;
+	return 0;
+}
+
+/* ... and of its frame (length, raw DLC, id). */
+static int check_frame(const struct canframe *f)
+{
+	bool extended = f->flags & CANFRAME_EXTENDED, error = f->flags & CANFRAME_ERROR;
+	bool fd = f->flags & CANFRAME_FD, remote = f->flags & CANFRAME_REMOTE;
+
 	if (fd ? (!canframe_fd_len_valid(f->len) || remote || error) : f->len > CANFRAME_CLASSIC_MAX)
 		return -EINVAL;
 	if (f->len8_dlc && (fd || remote || f->len != CANFRAME_CLASSIC_MAX || f->len8_dlc < 9 ||
@@ -352,52 +360,123 @@ int candump_format(const struct candump_line *l, char *buf, size_t size)
 		return -EINVAL;
 	if (extended ? f->id > CANFRAME_EFF_MAX : (f->id > CANFRAME_SFF_MAX || error))
 		return -EINVAL;
-	if (l->dir && l->dir != 'R' && l->dir != 'T')
-		return -EINVAL;
+	return 0;
+}
 
-	tmp[n++] = '(';
-	n += put_dec(tmp + n, f->time_us / 1000000u, l->sec_digits);
-	tmp[n++] = '.';
-	n += put_dec(tmp + n, f->time_us % 1000000u, 6);
-	tmp[n++] = ')';
-	tmp[n++] = ' ';
-	memcpy(tmp + n, l->ifname, iflen);
+/* "(sec.usec) ifname " of a checked line; returns its length. */
+static size_t put_prefix(char *p, const struct candump_line *l, size_t iflen)
+{
+	uint64_t t = l->frame.time_us;
+	size_t n = 0;
+
+	p[n++] = '(';
+	n += put_dec(p + n, t / 1000000u, l->sec_digits);
+	p[n++] = '.';
+	n += put_dec(p + n, t % 1000000u, 6);
+	p[n++] = ')';
+	p[n++] = ' ';
+	memcpy(p + n, l->ifname, iflen);
 	n += iflen;
-	tmp[n++] = ' ';
+	p[n++] = ' ';
+	return n;
+}
+
+/* "id#data" and the mark of a checked frame f on line l; returns its length. */
+static size_t put_frame(char *p, const struct candump_line *l, const struct canframe *f)
+{
+	bool extended = f->flags & CANFRAME_EXTENDED, error = f->flags & CANFRAME_ERROR;
+	bool fd = f->flags & CANFRAME_FD, remote = f->flags & CANFRAME_REMOTE;
+	size_t n = 0;
+	unsigned k, nibble;
+
 	if (extended)
-		n += put_hex(tmp + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), 8);
+		n += put_hex(p + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), 8);
 	else
-		n += put_hex(tmp + n, f->id, 3);
-	tmp[n++] = '#';
+		n += put_hex(p + n, f->id, 3);
+	p[n++] = '#';
 	if (fd) {
 		nibble = l->fd_flags_other & ~(CANDUMP_FD_BRS | CANDUMP_FD_ESI);
 		if (f->flags & CANFRAME_BRS)
 			nibble |= CANDUMP_FD_BRS;
 		if (f->flags & CANFRAME_ESI)
 			nibble |= CANDUMP_FD_ESI;
-		tmp[n++] = '#';
-		tmp[n++] = hex_upper[nibble & 0xFu];
+		p[n++] = '#';
+		p[n++] = hex_upper[nibble & 0xFu];
 	}
 	if (remote) {
-		tmp[n++] = 'R';
+		p[n++] = 'R';
 		if (f->len)
-			tmp[n++] = (char)('0' + f->len);
+			p[n++] = (char)('0' + f->len);
 	} else {
 		for (k = 0; k < f->len; k++, n += 2)
-			put_byte(tmp + n, f->data[k]);
+			put_byte(p + n, f->data[k]);
 		if (f->len8_dlc) {
-			tmp[n++] = '_';
-			tmp[n++] = hex_upper[f->len8_dlc];
+			p[n++] = '_';
+			p[n++] = hex_upper[f->len8_dlc];
 		}
 	}
 	if (l->dir) {
-		tmp[n++] = ' ';
-		tmp[n++] = l->dir;
+		p[n++] = ' ';
+		p[n++] = l->dir;
 	}
+	return n;
+}
+
+int candump_format(const struct candump_line *l, char *buf, size_t size)
+{
+	char spare[CANDUMP_TEXT_MAX];
+	char *tmp = size >= CANDUMP_TEXT_MAX ? buf : spare; /* buf untouched on -ENOSPC */
+	size_t n, iflen;
+
+	if (check_line(l, &iflen) < 0 || check_frame(&l->frame) < 0)
+		return -EINVAL;
+	n = put_prefix(tmp, l, iflen);
+	n += put_frame(tmp + n, l, &l->frame);
 	if (n + 1 > size)
 		return -ENOSPC;
 	if (tmp != buf)
 		memcpy(buf, tmp, n);
+	buf[n] = '\0';
+	return (int)n;
+}
+
+/* The length put_frame gives f on l. */
+static size_t frame_text_len(const struct candump_line *l, const struct canframe *f)
+{
+	size_t n = (f->flags & CANFRAME_EXTENDED ? 8u : 3u) + 1u;
+
+	if (f->flags & CANFRAME_FD)
+		n += 2u;
+	if (f->flags & CANFRAME_REMOTE)
+		n += f->len ? 2u : 1u;
+	else
+		n += 2u * f->len + (f->len8_dlc ? 2u : 0u);
+	return n + (l->dir ? 2u : 0u);
+}
+
+int candump_format_set(const struct candump_line *l, const struct canframe *frames, size_t n_frames,
+		       char *buf, size_t size)
+{
+	char prefix[CANDUMP_TEXT_MAX];
+	size_t n = 0, np, iflen, i, need;
+
+	if (check_line(l, &iflen) < 0 || n_frames > (size_t)INT32_MAX / CANDUMP_TEXT_MAX)
+		return -EINVAL;
+	np = put_prefix(prefix, l, iflen);
+	need = 1; /* the NUL */
+	for (i = 0; i < n_frames; i++) {
+		if (check_frame(&frames[i]) < 0)
+			return -EINVAL;
+		need += np + frame_text_len(l, &frames[i]) + 1u;
+	}
+	if (need > size)
+		return -ENOSPC;
+	for (i = 0; i < n_frames; i++) {
+		memcpy(buf + n, prefix, np);
+		n += np;
+		n += put_frame(buf + n, l, &frames[i]);
+		buf[n++] = '\n';
+	}
 	buf[n] = '\0';
 	return (int)n;
 }

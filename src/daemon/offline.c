@@ -75,10 +75,9 @@ static void catch_signals(void)
 static int write_out(struct daemon *d, FILE *out, const struct service_out *o, uint64_t ts_us,
 		     uint8_t sec_digits, struct offline_tally *tl)
 {
-	static char text[SERVICE_OUT_MAX * CANDUMP_TEXT_MAX];
+	static char text[SERVICE_OUT_MAX * CANDUMP_TEXT_MAX + 1];
 	struct candump_line l;
-	size_t n = 0;
-	int i, k = 0;
+	int k;
 
 	if (o->n <= 0)
 		return 0;
@@ -87,17 +86,12 @@ static int write_out(struct daemon *d, FILE *out, const struct service_out *o, u
 	tl->sets_mu_obs += (o->status & SERVICE_STATUS_MU_OBSERVABLE) != 0;
 
 	k = candump_line_set(&l, &o->frames[0], daemon_current(d)->config.if_output);
-	l.sec_digits = sec_digits;
-	for (i = 0; i < o->n && k >= 0; i++) {
-		l.frame = o->frames[i];
+	if (k >= 0) {
+		l.sec_digits = sec_digits;
 		l.frame.time_us = ts_us;
-		k = candump_format(&l, text + n, sizeof(text) - n);
-		if (k >= 0) {
-			n += (size_t)k;
-			text[n++] = '\n';
-		}
+		k = candump_format_set(&l, o->frames, (size_t)o->n, text, sizeof(text));
 	}
-	if (k < 0 || fwrite(text, 1, n, out) != n) {
+	if (k < 0 || fwrite(text, 1, (size_t)k, out) != (size_t)k) {
 		log_msg(LOG_ERR, "writing %s failed: %s",
 			strcmp(d->opt.output_path, "-") == 0 ? "standard output" : d->opt.output_path,
 			strerror(errno));

@@ -348,6 +348,85 @@ static void test_random_roundtrip(void **state)
 	}
 }
 
+/* A set formatted at once gives the lines candump_format gives each frame
+ * on the set's line (its time, interface, mark), each with its line end;
+ * too small a buffer is -ENOSPC with the buffer untouched, a bad frame
+ * anywhere -EINVAL. */
+static void test_format_set(void **state)
+{
+	static const uint8_t fd_lens[] = { 0, 1, 8, 12, 64 };
+	unsigned seed = (unsigned)time(NULL);
+	int iter;
+
+	(void)state;
+	print_message("seed %u\n", seed);
+	srand(seed);
+	for (iter = 0; iter < 5000; iter++) {
+		static char want[9 * CANDUMP_TEXT_MAX + 1], got[9 * CANDUMP_TEXT_MAX + 1];
+		struct canframe set[9];
+		struct candump_line l, one;
+		size_t n = (size_t)(rand() % 9), i, w = 0;
+		int k, r;
+
+		memset(&l, 0, sizeof(l));
+		l.frame.time_us = ((uint64_t)rand() << 20 ^ (uint64_t)rand()) % UINT64_C(1000000000000000000);
+		l.sec_digits = (uint8_t)(rand() % 2 ? 10 : 0);
+		l.fd_flags_other = (uint8_t)(rand() % 2 ? 0u : (unsigned)(rand() % 16) & ~(unsigned)(CANDUMP_FD_BRS | CANDUMP_FD_ESI));
+		l.dir = rand() % 3 == 0 ? 'T' : 0;
+		snprintf(l.ifname, sizeof(l.ifname), "%s%d", rand() % 2 ? "can" : "vcan", rand() % 100);
+		for (i = 0; i < n; i++) {
+			struct canframe *f = &set[i];
+			int kind = rand() % 4;
+
+			memset(f, 0, sizeof(*f));
+			f->time_us = (uint64_t)rand(); /* not used */
+			if (rand() % 2)
+				f->flags |= CANFRAME_EXTENDED;
+			f->id = (uint32_t)rand() & ((f->flags & CANFRAME_EXTENDED) ? CANFRAME_EFF_MAX : CANFRAME_SFF_MAX);
+			if (kind == 0) {
+				f->len = (uint8_t)(rand() % 9);
+				if (f->len == 8 && rand() % 2)
+					f->len8_dlc = (uint8_t)(9 + rand() % 7);
+			} else if (kind == 1) {
+				f->flags |= CANFRAME_FD | (rand() % 2 ? CANFRAME_BRS : 0) | (rand() % 2 ? CANFRAME_ESI : 0);
+				f->len = fd_lens[rand() % 5];
+			} else if (kind == 2) {
+				f->flags |= CANFRAME_REMOTE;
+				f->len = (uint8_t)(rand() % 9);
+			} else {
+				f->flags |= CANFRAME_ERROR | CANFRAME_EXTENDED;
+				f->len = 8;
+			}
+			if (!(f->flags & CANFRAME_REMOTE))
+				for (k = 0; k < f->len; k++)
+					f->data[k] = (uint8_t)rand();
+			one = l;
+			one.frame = *f;
+			one.frame.time_us = l.frame.time_us;
+			k = candump_format(&one, want + w, sizeof(want) - w);
+			assert_true(k > 0);
+			w += (size_t)k;
+			want[w++] = '\n';
+		}
+		want[w] = '\0';
+		r = candump_format_set(&l, set, n, got, sizeof(got));
+		if (r != (int)w || strcmp(got, want) != 0) {
+			print_message("seed %u iter %d: %d bytes, expected %zu:\n%s---\n%s", seed, iter, r, w, got,
+				      want);
+			fail();
+		}
+		memset(got, 'x', sizeof(got));
+		assert_int_equal(candump_format_set(&l, set, n, got, w), -ENOSPC); /* no room for the NUL */
+		for (i = 0; i < w; i++)
+			assert_int_equal(got[i], 'x');
+		assert_int_equal(candump_format_set(&l, set, n, got, w + 1), (int)w);
+		if (n > 0) {
+			set[rand() % (int)n].len = 65; /* no such length */
+			assert_int_equal(candump_format_set(&l, set, n, got, sizeof(got)), -EINVAL);
+		}
+	}
+}
+
 /* Random mutations of valid lines (run under ASan in the sanitize build):
  * every result is a frame that formats and parses back to itself, a skip,
  * or an error whose column lies on the line. */
@@ -699,6 +778,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_every_byte_as_hex_digit),
 		cmocka_unit_test(test_format_rejects),
 		cmocka_unit_test(test_random_roundtrip),
+		cmocka_unit_test(test_format_set),
 		cmocka_unit_test(test_mutations),
 		cmocka_unit_test(test_reader),
 		cmocka_unit_test(test_reader_blocks),

@@ -73,6 +73,16 @@ int candump_line_set(struct candump_line *ret, const struct canframe *f, const c
  * -EINVAL if the line cannot be written (length, id, ...). */
 int candump_format(const struct candump_line *l, char *buf, size_t size);
 
+/* The lines of frames[0..n_frames) at l's time on l's interface (with l's
+ * sec_digits, fd_flags_other and mark; the frames' own time_us is not
+ * used), each with its line end: the same text as candump_format gives each
+ * frame put in l, the time and interface formatted once. Returns the length
+ * (not counting the NUL), -ENOSPC if size is too small (buf untouched;
+ * n_frames * CANDUMP_TEXT_MAX + 1 always suffices) or -EINVAL if a line
+ * cannot be written. */
+int candump_format_set(const struct candump_line *l, const struct canframe *frames, size_t n_frames,
+		       char *buf, size_t size);
+
 /* Line reader over a FILE (a file, a pipe or stdin), fixed buffer, no heap.
  * It reads blocks and splits them into lines itself: a line is returned
  * where it lies in the block, without a copy. A stream with a descriptor is
