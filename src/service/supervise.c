@@ -197,13 +197,6 @@ bool supervise_healthy(const struct supervise_msg *m, int64_t now_us)
 	       m->good_run >= m->recovery_frames;
 }
 
-int64_t supervise_deadline(const struct supervise_msg *m)
-{
-	if (!m->have_good || m->timed_out)
-		return INT64_MAX;
-	return m->last_good_us + m->timeout_us;
-}
-
 int supervise_counters_format(const struct supervise_counters *n, char *buf, size_t size)
 {
 	return snprintf(buf, size,

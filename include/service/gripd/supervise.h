@@ -111,8 +111,14 @@ void supervise_clock_back(struct supervise_msg *m);
 bool supervise_healthy(const struct supervise_msg *m, int64_t now_us);
 
 /* The time at which the message times out if nothing good arrives
- * (INT64_MAX if it never had a good frame or is already timed out). */
-int64_t supervise_deadline(const struct supervise_msg *m);
+ * (INT64_MAX if it never had a good frame or is already timed out).
+ * Inline: the service asks it of every message for every frame. */
+static inline int64_t supervise_deadline(const struct supervise_msg *m)
+{
+	if (!m->have_good || m->timed_out)
+		return INT64_MAX;
+	return m->last_good_us + m->timeout_us;
+}
 
 const char *supervise_verdict_name(enum supervise_verdict v);
 
