@@ -51,6 +51,27 @@ static void first_run(const struct dbc_signal *sig, int *ret_byte, int *ret_step
 	*ret_step = sig->byte_order == DBC_INTEL ? 1 : -1;
 }
 
+/* The bytes of a value that spans several, gathered into one word: byte k
+ * of the run (data[byte + k * step]) as bits 8k..8k+7, so that the value is
+ * the word shifted down by bit. Only where bit + length < 64 (nb <= 8). */
+static uint64_t gather(const uint8_t *data, int byte, int step, unsigned nb)
+{
+	uint64_t w = 0;
+	unsigned k;
+
+	for (k = 0; k < nb; k++, byte += step)
+		w |= (uint64_t)data[byte] << (8u * k);
+	return w;
+}
+
+static void scatter(uint8_t *data, int byte, int step, unsigned nb, uint64_t w)
+{
+	unsigned k;
+
+	for (k = 0; k < nb; k++, byte += step)
+		data[byte] = (uint8_t)(w >> (8u * k));
+}
+
 /* The value's length bits from value bit 0 at data[byte] bit bit on, a
  * run per byte touched, the next byte at byte + step. */
 static uint64_t get_runs(const uint8_t *data, int byte, int step, unsigned bit, unsigned length)
@@ -60,6 +81,9 @@ static uint64_t get_runs(const uint8_t *data, int byte, int step, unsigned bit, 
 
 	if (bit + length <= 8u) /* one run */
 		return ((unsigned)data[byte] >> bit) & ((1u << length) - 1u);
+	if (bit + length < 64u) /* the bytes as one word */
+		return (gather(data, byte, step, (bit + length + 7u) / 8u) >> bit) &
+		       ((UINT64_C(1) << length) - 1u);
 	while (i < length) {
 		unsigned n = 8u - bit;
 		if (n > length - i)
@@ -82,6 +106,14 @@ static void put_runs(uint8_t *data, int byte, int step, unsigned bit, unsigned l
 		/* one run: most signals (status bits, bytes) lie in one byte */
 		unsigned mask = ((1u << length) - 1u) << bit;
 		data[byte] = (uint8_t)(((unsigned)data[byte] & ~mask) | ((unsigned)(bits << bit) & mask));
+		return;
+	}
+	if (bit + length < 64u) { /* the bytes as one word */
+		unsigned nb = (bit + length + 7u) / 8u;
+		uint64_t mask = ((UINT64_C(1) << length) - 1u) << bit;
+		uint64_t w = gather(data, byte, step, nb);
+
+		scatter(data, byte, step, nb, (w & ~mask) | ((bits << bit) & mask));
 		return;
 	}
 	while (i < length) {
