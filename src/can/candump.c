@@ -104,7 +104,93 @@ static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsig
 	return 0;
 }
 
+/* The common line, "(sec.usec) ifname III#DD..." (or 8 digits of id) with
+ * single blanks, a classic data frame of a standard or extended id and no
+ * mark, read in one pass without the general parser's bookkeeping. s[0] is
+ * '(' and the line end is off. Returns 0 with *ret filled as the general
+ * parser fills it, or 1 (*ret untouched) for any other line, which the
+ * general parser then reads, errors and all (test_candump compares both). */
+static int parse_common(const char *s, size_t n, struct candump_line *ret)
+{
+	uint8_t data[CANFRAME_CLASSIC_MAX];
+	uint64_t sec = 0, usec = 0;
+	size_t i = 1, dot, ifname, iflen, id_at, rest;
+	uint32_t id = 0;
+	unsigned d, k, hi, lo, digits;
+	uint8_t flags = 0;
+
+	while (i < n && (d = (unsigned)(unsigned char)s[i] - '0') <= 9u) {
+		sec = sec * 10u + d;
+		i++;
+	}
+	dot = i;
+	if (dot == 1 || dot - 1 > CANDUMP_SEC_DIGITS_MAX || n - dot < 9 || s[dot] != '.')
+		return 1;
+	for (k = 1; k <= 6; k++) {
+		d = (unsigned)(unsigned char)s[dot + k] - '0';
+		if (d > 9u)
+			return 1;
+		usec = usec * 10u + d;
+	}
+	if (s[dot + 7] != ')' || s[dot + 8] != ' ')
+		return 1;
+	ifname = i = dot + 9;
+	while (i < n && (unsigned char)(s[i] - 0x21) < 0x7f - 0x21)
+		i++;
+	iflen = i - ifname;
+	if (iflen == 0 || iflen >= CANDUMP_IFNAME_MAX || i >= n || s[i] != ' ')
+		return 1;
+	id_at = ++i;
+	while (i < n && i - id_at < 9 && (hi = hex_plus1[(unsigned char)s[i]]) != 0) {
+		id = id << 4 | (hi - 1u);
+		i++;
+	}
+	digits = (unsigned)(i - id_at);
+	if (i >= n || s[i] != '#')
+		return 1;
+	if (digits == 8) {
+		if (id > CANFRAME_EFF_MAX) /* an error frame too: the general parser's */
+			return 1;
+		flags = CANFRAME_EXTENDED;
+	} else if (digits != 3 || id > CANFRAME_SFF_MAX) {
+		return 1;
+	}
+	i++;
+	rest = n - i; /* hex pairs to the end, nothing after them */
+	if (rest % 2u != 0 || rest > 2u * CANFRAME_CLASSIC_MAX)
+		return 1;
+	for (k = 0; k < rest / 2u; k++, i += 2) {
+		hi = hex_plus1[(unsigned char)s[i]];
+		lo = hex_plus1[(unsigned char)s[i + 1]];
+		if (hi == 0 || lo == 0)
+			return 1;
+		data[k] = (uint8_t)((hi - 1u) << 4 | (lo - 1u));
+	}
+	memset(ret, 0, sizeof(*ret));
+	ret->frame.time_us = sec * 1000000u + usec;
+	ret->frame.id = id;
+	ret->frame.flags = flags;
+	ret->frame.len = (uint8_t)k;
+	memcpy(ret->frame.data, data, k);
+	ret->sec_digits = (uint8_t)(dot - 1);
+	memcpy(ret->ifname, s + ifname, iflen);
+	return 0;
+}
+
 int candump_parse(const char *s, size_t n, struct candump_line *ret, struct diag *err)
+{
+	if (n > 0 && s[n - 1] == '\n')
+		n--;
+	if (n > 0 && s[n - 1] == '\r')
+		n--;
+	if (n == 0 || s[0] != '(')
+		return CANDUMP_SKIP;
+	if (parse_common(s, n, ret) == 0)
+		return 0;
+	return candump_parse_reference(s, n, ret, err);
+}
+
+int candump_parse_reference(const char *s, size_t n, struct candump_line *ret, struct diag *err)
 {
 	struct candump_line l;
 	struct canframe *f = &l.frame;

@@ -429,7 +429,9 @@ static void test_format_set(void **state)
 
 /* Random mutations of valid lines (run under ASan in the sanitize build):
  * every result is a frame that formats and parses back to itself, a skip,
- * or an error whose column lies on the line. */
+ * or an error whose column lies on the line; and candump_parse (its fast
+ * path for common lines) gives what the general parser gives, errors
+ * included. */
 static void test_mutations(void **state)
 {
 	static const char *const seeds[] = {
@@ -438,7 +440,10 @@ static void test_mutations(void **state)
 		"(5.123456) can0 20000004#0000080000000000 R",
 		"(1.000000) can0 123##5000102030405060708090A0B",
 		"(1.000000) can0 123#R8",
+		"(0000046408.584930) can0 18DAF110#0102030405060708",
+		"(1.000000) can0 7FF#",
 	};
+	enum { N_SEEDS = sizeof(seeds) / sizeof(seeds[0]) };
 	static const char alphabet[] = "0123456789ABCDEFabcdefRrT#_.() \t\r\n\x01\xff";
 	unsigned seed = (unsigned)time(NULL) ^ 0x5bd1e995u;
 	unsigned ok = 0, skipped = 0, errors = 0;
@@ -450,12 +455,12 @@ static void test_mutations(void **state)
 	for (iter = 0; iter < 200000; iter++) {
 		char line[CANDUMP_TEXT_MAX + 16], out[CANDUMP_TEXT_MAX];
 		struct candump_line f, g;
-		struct diag e;
+		struct diag e, e2;
 		size_t n;
-		int k, edits = 1 + rand() % 3, r;
+		int k, edits = 1 + rand() % 3, r, r2;
 
-		memcpy(line, seeds[iter % 5], strlen(seeds[iter % 5]));
-		n = strlen(seeds[iter % 5]);
+		memcpy(line, seeds[iter % N_SEEDS], strlen(seeds[iter % N_SEEDS]));
+		n = strlen(seeds[iter % N_SEEDS]);
 		for (k = 0; k < edits; k++) {
 			size_t at = (size_t)rand() % (n + 1);
 			char c = alphabet[rand() % (int)(sizeof(alphabet) - 1)];
@@ -474,6 +479,20 @@ static void test_mutations(void **state)
 		}
 		memset(&e, 0, sizeof(e));
 		r = candump_parse(line, n, &f, &e);
+		/* the fast path for common lines agrees with the general parser */
+		memset(&e2, 0, sizeof(e2));
+		r2 = candump_parse_reference(line, n, &g, &e2);
+		if (r2 != r)
+			fail_msg("seed %u iter %d: '%.*s': %d, the general parser %d", seed, iter, (int)n, line,
+				 r, r2);
+		if (r == 0) {
+			assert_frame_equal(&f, &g);
+			assert_memory_equal(f.frame.data, g.frame.data, sizeof(f.frame.data));
+			assert_memory_equal(f.ifname, g.ifname, sizeof(f.ifname));
+		} else if (r < 0) {
+			assert_int_equal(e.column, e2.column);
+			assert_string_equal(e.msg, e2.msg);
+		}
 		if (r == CANDUMP_SKIP) {
 			skipped++;
 		} else if (r == 0) {

@@ -63,6 +63,11 @@ struct candump_line {
  * length or timestamp out of range. err may be NULL. */
 int candump_parse(const char *line, size_t len, struct candump_line *ret, struct diag *err);
 
+/* candump_parse's general parser alone, without its fast path for the
+ * common line (a classic frame, single blanks, no mark): the same results.
+ * Public so that test_candump can compare the two. */
+int candump_parse_reference(const char *line, size_t len, struct candump_line *ret, struct diag *err);
+
 /* The line frame f makes on interface ifname: no padding of the seconds,
  * no direction mark. Returns 0, or -EINVAL (*ret untouched) for an empty
  * name or one of CANDUMP_IFNAME_MAX bytes or more. */

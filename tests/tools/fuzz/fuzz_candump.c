@@ -68,6 +68,28 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	else if (r < 0)
 		FUZZ_CHECK(err.msg[0] != '\0' && err.column >= 1 && err.column <= size + 1,
 			   "error %d at column %u of %zu bytes without a message", r, err.column, size);
+	/* its fast path for common lines gives what the general parser gives */
+	{
+		struct candump_line g;
+		struct diag err2;
+		int r2;
+
+		memset(&g, 0x5A, sizeof(g));
+		r2 = candump_parse_reference((const char *)data, size, &g, &err2);
+		FUZZ_CHECK(r2 == r, "candump_parse %d, the general parser %d", r, r2);
+		if (r == 0)
+			FUZZ_CHECK(f.frame.time_us == g.frame.time_us && f.frame.id == g.frame.id &&
+					   f.frame.flags == g.frame.flags && f.frame.len == g.frame.len &&
+					   f.frame.len8_dlc == g.frame.len8_dlc &&
+					   memcmp(f.frame.data, g.frame.data, sizeof(f.frame.data)) == 0 &&
+					   f.sec_digits == g.sec_digits &&
+					   f.fd_flags_other == g.fd_flags_other && f.dir == g.dir &&
+					   memcmp(f.ifname, g.ifname, sizeof(f.ifname)) == 0,
+				   "candump_parse and the general parser read different lines");
+		else if (r < 0)
+			FUZZ_CHECK(err.column == err2.column && strcmp(err.msg, err2.msg) == 0,
+				   "candump_parse and the general parser report different errors");
+	}
 
 	/* the input as a log */
 	if (size == 0)
