@@ -177,20 +177,36 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	return 0;
 }
 
+static int parse_general(const char *s, size_t n, struct candump_line *ret, struct diag *err);
+
+/* The line without its line end ("\n", "\r\n"); false for a line to skip. */
+static bool line_body(const char *s, size_t *n)
+{
+	if (*n > 0 && s[*n - 1] == '\n')
+		(*n)--;
+	if (*n > 0 && s[*n - 1] == '\r')
+		(*n)--;
+	return *n > 0 && s[0] == '(';
+}
+
 int candump_parse(const char *s, size_t n, struct candump_line *ret, struct diag *err)
 {
-	if (n > 0 && s[n - 1] == '\n')
-		n--;
-	if (n > 0 && s[n - 1] == '\r')
-		n--;
-	if (n == 0 || s[0] != '(')
+	if (!line_body(s, &n))
 		return CANDUMP_SKIP;
 	if (parse_common(s, n, ret) == 0)
 		return 0;
-	return candump_parse_reference(s, n, ret, err);
+	return parse_general(s, n, ret, err);
 }
 
 int candump_parse_reference(const char *s, size_t n, struct candump_line *ret, struct diag *err)
+{
+	if (!line_body(s, &n))
+		return CANDUMP_SKIP;
+	return parse_general(s, n, ret, err);
+}
+
+/* The general parser, for a line body that starts with '(' (line_body). */
+static int parse_general(const char *s, size_t n, struct candump_line *ret, struct diag *err)
 {
 	struct candump_line l;
 	struct canframe *f = &l.frame;
@@ -200,12 +216,6 @@ int candump_parse_reference(const char *s, size_t n, struct candump_line *ret, s
 	uint32_t id = 0;
 	int r;
 
-	if (n > 0 && s[n - 1] == '\n')
-		n--;
-	if (n > 0 && s[n - 1] == '\r')
-		n--;
-	if (n == 0 || s[0] != '(')
-		return CANDUMP_SKIP;
 	memset(&l, 0, sizeof(l));
 
 	/* (sec.usec) */
