@@ -112,7 +112,7 @@ static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsig
  * general parser then reads, errors and all (test_candump compares both). */
 static int parse_common(const char *s, size_t n, struct candump_line *ret)
 {
-	uint8_t data[CANFRAME_CLASSIC_MAX];
+	uint8_t data[CANFRAME_CLASSIC_MAX] = { 0 };
 	uint64_t sec = 0, usec = 0;
 	size_t i = 1, dot, ifname, iflen, id_at, rest;
 	uint32_t id = 0;
@@ -166,13 +166,19 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 			return 1;
 		data[k] = (uint8_t)((hi - 1u) << 4 | (lo - 1u));
 	}
-	memset(ret, 0, sizeof(*ret));
+	/* field by field (a memset of the whole line costs more than the
+	 * parse); fixed sizes, so that the copies are a few stores */
 	ret->frame.time_us = sec * 1000000u + usec;
 	ret->frame.id = id;
 	ret->frame.flags = flags;
 	ret->frame.len = (uint8_t)k;
-	memcpy(ret->frame.data, data, k);
+	ret->frame.len8_dlc = 0;
+	memset(ret->frame.data, 0, sizeof(ret->frame.data));
+	memcpy(ret->frame.data, data, sizeof(data)); /* zero past k */
 	ret->sec_digits = (uint8_t)(dot - 1);
+	ret->fd_flags_other = 0;
+	ret->dir = 0;
+	memset(ret->ifname, 0, sizeof(ret->ifname));
 	memcpy(ret->ifname, s + ifname, iflen);
 	return 0;
 }
