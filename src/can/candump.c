@@ -112,11 +112,10 @@ static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsig
  * general parser then reads, errors and all (test_candump compares both). */
 static int parse_common(const char *s, size_t n, struct candump_line *ret)
 {
-	uint8_t data[CANFRAME_CLASSIC_MAX] = { 0 };
-	uint64_t sec = 0, usec = 0;
+	uint64_t sec = 0, usec = 0, w = 0; /* w: the data bytes, byte k as bits 8k.. */
 	size_t i = 1, dot, ifname, iflen, id_at, rest;
 	uint32_t id = 0;
-	unsigned d, k, hi, lo, digits;
+	unsigned d, k, hi, digits, bad;
 	uint8_t flags = 0;
 
 	while (i < n && (d = (unsigned)(unsigned char)s[i] - '0') <= 9u) {
@@ -159,13 +158,16 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	rest = n - i; /* hex pairs to the end, nothing after them */
 	if (rest % 2u != 0 || rest > 2u * CANFRAME_CLASSIC_MAX)
 		return 1;
-	for (k = 0; k < rest / 2u; k++, i += 2) {
-		hi = hex_plus1[(unsigned char)s[i]];
-		lo = hex_plus1[(unsigned char)s[i + 1]];
-		if (hi == 0 || lo == 0)
-			return 1;
-		data[k] = (uint8_t)((hi - 1u) << 4 | (lo - 1u));
+	for (k = 0, bad = 0; k < rest / 2u; k++, i += 2) {
+		/* a digit's value, or all ones for any other byte (bad then
+		 * above 0xFF): one test after the loop */
+		unsigned v = (hex_plus1[(unsigned char)s[i]] - 1u) << 4 | (hex_plus1[(unsigned char)s[i + 1]] - 1u);
+
+		bad |= v;
+		w |= (uint64_t)(v & 0xFFu) << (8u * k);
 	}
+	if (bad > 0xFFu)
+		return 1;
 	/* field by field (a memset of the whole line costs more than the
 	 * parse); fixed sizes, so that the copies are a few stores */
 	ret->frame.time_us = sec * 1000000u + usec;
@@ -173,8 +175,9 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	ret->frame.flags = flags;
 	ret->frame.len = (uint8_t)k;
 	ret->frame.len8_dlc = 0;
-	memset(ret->frame.data, 0, sizeof(ret->frame.data));
-	memcpy(ret->frame.data, data, sizeof(data)); /* zero past k */
+	for (d = 0; d < CANFRAME_CLASSIC_MAX; d++)
+		ret->frame.data[d] = (uint8_t)(w >> (8u * d)); /* zero past k */
+	memset(ret->frame.data + CANFRAME_CLASSIC_MAX, 0, sizeof(ret->frame.data) - CANFRAME_CLASSIC_MAX);
 	ret->sec_digits = (uint8_t)(dot - 1);
 	ret->fd_flags_other = 0;
 	ret->dir = 0;
