@@ -74,7 +74,7 @@ static void scatter(uint8_t *data, int byte, int step, unsigned nb, uint64_t w)
 
 /* The value's length bits from value bit 0 at data[byte] bit bit on, a
  * run per byte touched, the next byte at byte + step. */
-static uint64_t get_runs(const uint8_t *data, int byte, int step, unsigned bit, unsigned length)
+static inline uint64_t get_runs(const uint8_t *data, int byte, int step, unsigned bit, unsigned length)
 {
 	uint64_t v = 0;
 	unsigned i = 0;
@@ -98,7 +98,7 @@ static uint64_t get_runs(const uint8_t *data, int byte, int step, unsigned bit, 
 
 /* get_runs' inverse: the low length bits of bits into the same places,
  * every other bit untouched. */
-static void put_runs(uint8_t *data, int byte, int step, unsigned bit, unsigned length, uint64_t bits)
+static inline void put_runs(uint8_t *data, int byte, int step, unsigned bit, unsigned length, uint64_t bits)
 {
 	unsigned i = 0;
 
