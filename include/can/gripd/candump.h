@@ -63,6 +63,11 @@ struct candump_line {
  * length or timestamp out of range. err may be NULL. */
 int candump_parse(const char *line, size_t len, struct candump_line *ret, struct diag *err);
 
+/* candump_parse's general parser alone, without its fast path for the
+ * common line (a classic frame, single blanks, no mark): the same results.
+ * Public so that test_candump can compare the two. */
+int candump_parse_reference(const char *line, size_t len, struct candump_line *ret, struct diag *err);
+
 /* The line frame f makes on interface ifname: no padding of the seconds,
  * no direction mark. Returns 0, or -EINVAL (*ret untouched) for an empty
  * name or one of CANDUMP_IFNAME_MAX bytes or more. */
@@ -72,6 +77,16 @@ int candump_line_set(struct candump_line *ret, const struct canframe *f, const c
  * NUL), -ENOSPC if size is too small (CANDUMP_TEXT_MAX always suffices) or
  * -EINVAL if the line cannot be written (length, id, ...). */
 int candump_format(const struct candump_line *l, char *buf, size_t size);
+
+/* The lines of frames[0..n_frames) at l's time on l's interface (with l's
+ * sec_digits, fd_flags_other and mark; the frames' own time_us is not
+ * used), each with its line end: the same text as candump_format gives each
+ * frame put in l, the time and interface formatted once. Returns the length
+ * (not counting the NUL), -ENOSPC if size is too small (buf untouched;
+ * n_frames * CANDUMP_TEXT_MAX + 1 always suffices) or -EINVAL if a line
+ * cannot be written. */
+int candump_format_set(const struct candump_line *l, const struct canframe *frames, size_t n_frames,
+		       char *buf, size_t size);
 
 /* Line reader over a FILE (a file, a pipe or stdin), fixed buffer, no heap.
  * It reads blocks and splits them into lines itself: a line is returned
