@@ -4,6 +4,7 @@
 
 #include <assert.h>
 #include <errno.h>
+#include <limits.h>
 #include <stddef.h>
 #include <string.h>
 
@@ -50,6 +51,9 @@ int ukf_init(struct ukf *u, const struct ukf_config *cfg)
 	if (nx < 1 || nx > UKF_NX_MAX || nz < 1 || nz > UKF_NZ_MAX || nu < 0 || nu > UKF_NU_MAX)
 		return -EINVAL;
 	if (!cfg->f || !cfg->h || !cfg->x0 || !cfg->p0 || !cfg->q || !cfg->r)
+		return -EINVAL;
+	if ((cfg->lin_rows >> nz) != 0u || (cfg->nonlin_states >> nx) != 0u ||
+	    (cfg->lin_rows && !cfg->h_grad))
 		return -EINVAL;
 	const gd_real alpha = cfg->alpha, beta = cfg->beta, kappa = cfg->kappa;
 	if (!la_all_finite(&alpha, 1) || !la_all_finite(&beta, 1) || !la_all_finite(&kappa, 1) ||
@@ -125,7 +129,10 @@ int ukf_init(struct ukf *u, const struct ukf_config *cfg)
 
 	u->f = cfg->f;
 	u->h = cfg->h;
+	u->h_grad = cfg->h_grad;
 	u->ctx = cfg->ctx;
+	u->lin_rows = cfg->lin_rows;
+	u->nonlin_states = cfg->nonlin_states;
 	u->nis_gate = GD_R(0);
 	u->events = 0;
 	ukf_reset(u);
@@ -603,6 +610,124 @@ UKF_INLINE int ukf_apply_gain(struct ukf *u, const int m, const gd_real *ls, gd_
 	return 0;
 }
 
+/* The structured update's moments (docs/ukf.md, "The structured update"):
+ * zm, Pxz^T (in wt, as ukf_cross_cov) and S (as ukf_innov_cov) that the
+ * sigma points would give, computed where they are known in closed form.
+ * An affine row with gradient H_k: its mean is h at the mean, its cross
+ * covariance P H_k^T and its covariance with any row the same projection,
+ * H_k Pxz_a (the unscented transform is exact on it).  A row a that reads
+ * only the states below c: at the points of the factor's columns j >= c it
+ * equals the centre's value (a lower factor's column j moves states j and
+ * after only), so with y_i = Z_i - Z_0 and ybar = zm - Z_0 = w sum_i y_i,
+ *
+ *     S_aa' = R + w sum_{j<c} (y_{1+j} y_{1+j}^T + y_{1+n+j} y_{1+n+j}^T)
+ *               + (wc_0 - wm_0 - 1) ybar ybar^T
+ *     Pxz_a = w sum_{j<c} (gamma L) e_j (y_{1+j} - y_{1+n+j})
+ *
+ * (ukf_innov_cov's sum expanded about Z_0; the weights sum to one): h runs at
+ * the centre and at the 2c points of those columns only.  -ERANGE when h or
+ * the gradient is not finite. */
+UKF_INLINE int ukf_structured_moments(struct ukf *u, const int *rows, const int m,
+                                      const gd_real *uin, gd_real *zm, gd_real *restrict wt,
+                                      gd_real *s, const int N)
+{
+	enum { PAD = UKF_NX_PAD };
+	const int nz = u->nz;
+	gd_real *restrict zs = u->zsig;
+	const gd_real *restrict l = u->l, *restrict p = u->p;
+	const gd_real w = u->wc[1];
+	const gd_real k0 = u->wc[0] - u->wm[0] - GD_R(1);
+	gd_real yp[UKF_NZ_MAX][UKF_NX_MAX], ym[UKF_NZ_MAX][UKF_NX_MAX], ybar[UKF_NZ_MAX];
+	gd_real pp[UKF_NX_MAX], pm[UKF_NX_MAX];
+	int nzi[UKF_NZ_MAX][UKF_NX_MAX], nnz[UKF_NZ_MAX]; /* an affine row's non-zero entries */
+	unsigned lin = 0u; /* bit k: used row k is affine */
+	int cols = 0;      /* the factor's columns whose points go through h */
+	gd_real nf = GD_R(0);
+
+	for (int k = 0; k < m; k++)
+		if ((u->lin_rows >> rows[k]) & 1u)
+			lin |= 1u << k;
+	if (lin != (1u << m) - 1u && u->nonlin_states != 0u) /* ukf_init: no bit beyond nx */
+		cols = (int)(sizeof(unsigned) * CHAR_BIT) - __builtin_clz(u->nonlin_states);
+
+	ukf_factor_p(u, N);
+	memcpy(pp, u->x, sizeof(gd_real) * (size_t)N);
+	memcpy(pm, u->x, sizeof(gd_real) * (size_t)N);
+	u->h(zs, u->x, uin, u->ctx);
+	for (int j = 0; j < cols; j++) {
+		ukf_pair_points(u, j, pp, pm, N);
+		u->h(zs + (1 + j) * nz, pp, uin, u->ctx);
+		u->h(zs + (1 + N + j) * nz, pm, uin, u->ctx);
+	}
+	if (lin)
+		u->h_grad(u->hg, u->x, uin, u->ctx);
+
+	for (int k = 0; k < m; k++) {
+		const int rk = rows[k];
+		const gd_real z0 = zs[rk];
+		gd_real *restrict wk = wt + k * PAD;
+		UKF_UNROLL
+		for (int r = 0; r < PAD; r++)
+			wk[r] = GD_R(0);
+		if ((lin >> k) & 1u) {
+			/* Pxz_k = P H_k^T, from the rows of P where H_k is not 0 */
+			const gd_real *restrict hk = u->hg + rk * N;
+			nnz[k] = 0;
+			for (int i = 0; i < N; i++) {
+				const gd_real hki = hk[i];
+				nf += hki - hki;
+				if (hki == GD_R(0))
+					continue;
+				nzi[k][nnz[k]++] = i;
+				UKF_UNROLL
+				for (int r = 0; r < N; r++)
+					wk[r] += hki * p[i * N + r];
+			}
+			zm[k] = z0;
+		} else {
+			gd_real sum = GD_R(0), d[UKF_NX_MAX];
+			for (int j = 0; j < cols; j++) {
+				yp[k][j] = zs[(1 + j) * nz + rk] - z0;
+				ym[k][j] = zs[(1 + N + j) * nz + rk] - z0;
+				sum += yp[k][j] + ym[k][j];
+				d[j] = w * (yp[k][j] - ym[k][j]);
+			}
+			ybar[k] = w * sum;
+			zm[k] = z0 + ybar[k];
+			/* the first cols columns of (gamma L), lower triangle */
+			for (int j = 0; j < cols; j++) {
+				const gd_real dj = d[j];
+				for (int r = j; r < N; r++)
+					wk[r] += l[r * N + j] * dj;
+			}
+		}
+		nf += zm[k] - zm[k];
+	}
+	if (nf != GD_R(0)) {
+		u->n.nonfinite_model++;
+		return -ERANGE;
+	}
+
+	for (int a = 0; a < m; a++)
+		for (int b = 0; b <= a; b++) {
+			/* an affine row's covariance with any row is H_k Pxz */
+			const int ka = (lin >> a) & 1u ? a : b, kb = ka == a ? b : a;
+			gd_real v = GD_R(0);
+			if (((lin >> a) | (lin >> b)) & 1u) {
+				const gd_real *restrict hk = u->hg + rows[ka] * N, *restrict wo = wt + kb * PAD;
+				for (int q = 0; q < nnz[ka]; q++)
+					v += hk[nzi[ka][q]] * wo[nzi[ka][q]];
+			} else {
+				gd_real acc = GD_R(0);
+				for (int j = 0; j < cols; j++)
+					acc += yp[a][j] * yp[b][j] + ym[a][j] * ym[b][j];
+				v = w * acc + k0 * ybar[a] * ybar[b];
+			}
+			s[a * m + b] = u->r[rows[a] * nz + rows[b]] + v;
+		}
+	return 0;
+}
+
 UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, const int m,
                             const gd_real *uin, struct ukf_update_info *ret, const int N)
 {
@@ -611,12 +736,18 @@ UKF_INLINE int ukf_update_n(struct ukf *u, const gd_real *z, const int *rows, co
 	gd_real nu[UKF_NZ_MAX], e[UKF_NZ_MAX];
 	int rc;
 
-	ukf_measure_points(u, rows, m, uin, N);
-	rc = ukf_measure_mean(u, m, zm, N);
-	if (rc < 0)
-		return rc;
-	ukf_cross_cov(u, m, wt, N);
-	ukf_innov_cov(u, rows, m, zm, s, N);
+	if (u->lin_rows | u->nonlin_states) {
+		rc = ukf_structured_moments(u, rows, m, uin, zm, wt, s, N);
+		if (rc < 0)
+			return rc;
+	} else {
+		ukf_measure_points(u, rows, m, uin, N);
+		rc = ukf_measure_mean(u, m, zm, N);
+		if (rc < 0)
+			return rc;
+		ukf_cross_cov(u, m, wt, N);
+		ukf_innov_cov(u, rows, m, zm, s, N);
+	}
 	if (la_chol_scaled(ls, m, s, m, GD_R(1), m, NULL) < 0) {
 		u->n.innov_fail++;
 		u->events |= UKF_EVENT_INNOV_FAIL;

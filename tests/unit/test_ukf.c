@@ -1,7 +1,7 @@
 /* Unit tests of the generic UKF (ukf_): exactness on a linear Gaussian system
  * against a Kalman filter written here, refusal of non-finite inputs and
- * model outputs, the recovery ladder, weights, NIS consistency, the mask and
- * the NIS gate. */
+ * model outputs, the recovery ladder, weights, NIS consistency, the mask,
+ * the NIS gate, and the structured update against the sigma-point one. */
 #include <errno.h>
 #include <math.h>
 #include <setjmp.h>
@@ -1106,6 +1106,256 @@ static void test_every_size_matches_kalman(void **state)
 	}
 }
 
+/* ---- The structured update (docs/ukf.md, "The structured update") against
+ * the sigma-point one, on random states and covariances.  Five rows: two
+ * non-affine ones that read states 0..2 only (a vx = Vg cos beta and a
+ * product), three affine ones (dense, a single state, sparse), one of them
+ * with an offset from the input.  Every mask, hold masks, the gate, two sets
+ * of weights; states, covariance, NIS, innovations, counters and events
+ * compared.  A declaration that leaves out a column the non-affine rows need
+ * must be caught by the same comparison (the test can fail). ---- */
+
+enum { SU_NZ = 5, SU_NU = 1 };
+
+struct su_model {
+	int n;
+	gd_real h[SU_NZ * UKF_NX_MAX]; /* the affine rows' gradients (rows 1, 2, 4) */
+	int nan_grad;                  /* 1: h and h_grad give NaN in row 4; 2: h_grad alone */
+};
+
+static void su_h(gd_real *ret_z, const gd_real *x, const gd_real *u, void *vctx)
+{
+	const struct su_model *g = vctx;
+	ret_z[0] = x[0] * GD_COS(x[2]) + GD_R(0.3) * x[0] * x[0];
+	ret_z[3] = GD_SIN(x[1]) * x[0] + x[2] * x[2];
+	for (int k = 1; k < SU_NZ; k += k == 2 ? 2 : 1) {
+		gd_real s = k == 1 ? u[0] : GD_R(0);
+		for (int i = 0; i < g->n; i++)
+			s += g->h[k * g->n + i] * x[i];
+		ret_z[k] = s;
+	}
+	if (g->nan_grad == 1)
+		ret_z[4] = (gd_real)NAN;
+}
+
+static void su_grad(gd_real *ret_h, const gd_real *x, const gd_real *u, void *vctx)
+{
+	const struct su_model *g = vctx;
+	(void)x;
+	(void)u;
+	for (int k = 1; k < SU_NZ; k += k == 2 ? 2 : 1)
+		memcpy(ret_h + k * g->n, g->h + k * g->n, sizeof(gd_real) * (size_t)g->n);
+	if (g->nan_grad)
+		ret_h[4 * g->n + g->n - 1] = (gd_real)NAN;
+}
+
+static void su_f(gd_real *ret_x, const gd_real *x, const gd_real *u, gd_real dt, void *vctx)
+{
+	const struct su_model *g = vctx;
+	(void)u;
+	(void)dt;
+	memcpy(ret_x, x, sizeof(gd_real) * (size_t)g->n);
+}
+
+#ifdef GRIPD_REAL_FLOAT
+#define SU_TOL 2e-4
+#else
+#define SU_TOL 1e-11
+#endif
+
+/* The largest difference between the two filters' results, relative to
+ * their scale; the return codes, counters and events must be equal. */
+static double su_compare(const struct ukf *a, const struct ukf *b, int rca, int rcb,
+                         const struct ukf_update_info *ia, const struct ukf_update_info *ib)
+{
+	const int n = a->nx;
+	double d = 0.0;
+	assert_int_equal(rca, rcb);
+	assert_memory_equal(&a->n, &b->n, sizeof(a->n));
+	assert_int_equal(a->events, b->events);
+	for (int i = 0; i < n; i++) {
+		const double sd = sqrt((double)b->p[i * n + i]);
+		d = fmax(d, fabs((double)a->x[i] - (double)b->x[i]) / fmax(sd, 1e-3));
+		for (int j = 0; j < n; j++) {
+			const double s = sqrt((double)b->p[i * n + i] * (double)b->p[j * n + j]);
+			d = fmax(d, fabs((double)a->p[i * n + j] - (double)b->p[i * n + j]) / s);
+		}
+	}
+	if (rca == 0 || rca == -EAGAIN) {
+		assert_int_equal(ia->nz_used, ib->nz_used);
+		d = fmax(d, fabs((double)ia->nis - (double)ib->nis) / fmax(1.0, (double)ib->nis));
+		for (int k = 0; k < SU_NZ; k++) {
+			const double sd = (double)ib->innov_sd[k];
+			d = fmax(d, fabs((double)ia->innov[k] - (double)ib->innov[k]) / fmax(sd, 1e-3));
+			d = fmax(d, fabs((double)ia->innov_sd[k] - (double)ib->innov_sd[k]) / fmax(sd, 1e-3));
+		}
+	}
+	return d;
+}
+
+/* One random case of size n: the structured filter (declared with
+ * nonlin_states), the sigma-point one, both from the same x and P; the
+ * largest difference over every mask. */
+static double su_case(int n, unsigned nonlin_states, int weights, int variants,
+                      struct test_rng *rng, int *ret_gated)
+{
+	static struct su_model g;
+	static struct ukf a, b;
+	double p[GN * GN], r[GM * GM], worst = 0.0;
+	gd_real pr[GN * GN], rr[GM * GM], x0[GN];
+
+	g.n = n;
+	g.nan_grad = 0;
+	for (int i = 0; i < SU_NZ * n; i++)
+		g.h[i] = GD_R(0);
+	for (int i = 0; i < n; i++) {
+		g.h[1 * n + i] = (gd_real)test_rng_range(rng, -1, 1); /* dense */
+		if (i % 3 == 1)
+			g.h[4 * n + i] = (gd_real)test_rng_range(rng, -2, 2); /* sparse */
+	}
+	g.h[2 * n + (n > 1 ? 1 : 0)] = GD_R(1); /* one state, as the yaw rate */
+	gl_spd(p, n, 0.05, 0.05, rng);
+	gl_spd(r, SU_NZ, 0.02, 0.3, rng);
+	to_real(pr, p, n * n);
+	to_real(rr, r, SU_NZ * SU_NZ);
+	for (int i = 0; i < n; i++)
+		x0[i] = (gd_real)test_rng_range(rng, -1, 1);
+	x0[0] = (gd_real)test_rng_range(rng, 1, 3);
+
+	struct ukf_config cfg;
+	ukf_config_defaults(&cfg);
+	if (weights) {
+		cfg.alpha = GD_R(0.8);
+		cfg.beta = GD_R(1.5);
+		cfg.kappa = GD_R(1);
+	}
+	cfg.nx = n;
+	cfg.nz = SU_NZ;
+	cfg.nu = SU_NU;
+	cfg.x0 = x0;
+	cfg.p0 = pr;
+	cfg.q = pr;
+	cfg.r = rr;
+	cfg.f = su_f;
+	cfg.h = su_h;
+	cfg.ctx = &g;
+	assert_int_equal(ukf_init(&b, &cfg), 0);
+	cfg.lin_rows = (1u << 1) | (1u << 2) | (1u << 4);
+	cfg.nonlin_states = nonlin_states;
+	cfg.h_grad = su_grad;
+	assert_int_equal(ukf_init(&a, &cfg), 0);
+
+	const gd_real uin[SU_NU] = {(gd_real)test_rng_range(rng, -1, 1)};
+	gd_real z[SU_NZ];
+	su_h(z, x0, uin, &g);
+	for (int k = 0; k < SU_NZ; k++)
+		z[k] += (gd_real)(sqrt(r[k * SU_NZ + k] + p[0]) * 2.0 * test_rng_normal(rng));
+	for (unsigned mask = 1; mask < 1u << SU_NZ; mask++) {
+		for (int variant = 0; variant < variants; variant++) {
+			/* plain; two states held; held and gated at a low threshold */
+			unsigned hold = variant ? (1u << (n - 1)) | (n > 2 ? 1u << 2 : 0u) : 0u;
+			gd_real gate = variant == 2 ? GD_R(2) : GD_R(0);
+			struct ukf_update_info ia, ib;
+			memset(&ia, 0, sizeof(ia));
+			memset(&ib, 0, sizeof(ib));
+			ukf_reset(&a);
+			ukf_reset(&b);
+			a.hold_mask = b.hold_mask = hold;
+			a.nis_gate = b.nis_gate = gate;
+			int rca = ukf_update(&a, z, mask, uin, &ia);
+			int rcb = ukf_update(&b, z, mask, uin, &ib);
+			if (rcb == -EAGAIN)
+				(*ret_gated)++;
+			else
+				assert_int_equal(rcb, 0);
+			worst = fmax(worst, su_compare(&a, &b, rca, rcb, &ia, &ib));
+		}
+	}
+	/* a non-finite gradient is a non-finite h: refused the same way */
+	g.nan_grad = 1;
+	ukf_reset(&a);
+	ukf_reset(&b);
+	a.hold_mask = b.hold_mask = 0u;
+	a.nis_gate = b.nis_gate = GD_R(0);
+	{
+		struct ukf_update_info ia, ib;
+		int rca = ukf_update(&a, z, 1u << 4, uin, &ia);
+		int rcb = ukf_update(&b, z, 1u << 4, uin, &ib);
+		assert_int_equal(rcb, -ERANGE);
+		(void)su_compare(&a, &b, rca, rcb, &ia, &ib);
+	}
+	/* the gradient alone: refused as well, nothing changed */
+	g.nan_grad = 2;
+	{
+		const struct ukf_counters before = a.n;
+		assert_int_equal(ukf_update(&a, z, (1u << 4) | 1u, uin, NULL), -ERANGE);
+		assert_int_equal(a.n.nonfinite_model, before.nonfinite_model + 1);
+		assert_memory_equal(a.x, x0, sizeof(gd_real) * (size_t)n);
+		assert_memory_equal(a.p, pr, sizeof(gd_real) * (size_t)(n * n));
+	}
+	g.nan_grad = 0;
+	return worst;
+}
+
+static void test_structured_update(void **state)
+{
+	(void)state;
+	struct test_rng rng = {test_seed("test_structured_update", 4242)};
+	const int sizes[] = {3, 4, 7, 10, 11};
+	double worst = 0.0, wrong = INFINITY;
+	int gated = 0;
+	for (size_t si = 0; si < sizeof(sizes) / sizeof(sizes[0]); si++)
+		for (int c = 0; c < 20; c++) {
+			const int n = sizes[si];
+			/* rows 0 and 3 read states 0, 1 and 2 */
+			worst = fmax(worst, su_case(n, 0x7u, c & 1, 3, &rng, &gated));
+			/* declared as reading state 1 only (column 2 left out) */
+			wrong = fmin(wrong, su_case(n, 0x2u, c & 1, 1, &rng, &gated));
+		}
+	printf("# structured against sigma points: largest difference %.3g (tolerance %.3g); "
+	       "a wrong declaration differs by at least %.3g; %d gated\n",
+	       worst, SU_TOL, wrong, gated);
+	assert_true(worst <= SU_TOL);
+	assert_true(wrong > 100.0 * SU_TOL);
+	assert_true(gated > 0);
+}
+
+/* lin_rows and nonlin_states within nz and nx; lin_rows needs h_grad. */
+static void test_structured_refusals(void **state)
+{
+	(void)state;
+	static struct su_model g;
+	static struct ukf u;
+	gd_real p[4 * 4] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, r[SU_NZ * SU_NZ] = {0};
+	gd_real x0[4] = {1, 0, 0, 0};
+	for (int k = 0; k < SU_NZ; k++)
+		r[k * SU_NZ + k] = GD_R(1);
+	g.n = 4;
+	struct ukf_config cfg;
+	ukf_config_defaults(&cfg);
+	cfg.nx = 4;
+	cfg.nz = SU_NZ;
+	cfg.nu = SU_NU;
+	cfg.x0 = x0;
+	cfg.p0 = p;
+	cfg.q = p;
+	cfg.r = r;
+	cfg.f = su_f;
+	cfg.h = su_h;
+	cfg.ctx = &g;
+	cfg.lin_rows = 1u << 1;
+	assert_int_equal(ukf_init(&u, &cfg), -EINVAL); /* no h_grad */
+	cfg.h_grad = su_grad;
+	assert_int_equal(ukf_init(&u, &cfg), 0);
+	cfg.lin_rows = 1u << SU_NZ;
+	assert_int_equal(ukf_init(&u, &cfg), -EINVAL);
+	cfg.lin_rows = 1u << 1;
+	cfg.nonlin_states = 1u << 4;
+	assert_int_equal(ukf_init(&u, &cfg), -EINVAL);
+	cfg.nonlin_states = 0xfu;
+	assert_int_equal(ukf_init(&u, &cfg), 0);
+}
+
 int main(void)
 {
 	printf("# gd_real is %s\n", GD_REAL_NAME);
@@ -1123,6 +1373,8 @@ int main(void)
 		cmocka_unit_test(test_innovation_not_spd),
 		cmocka_unit_test(test_bounds),
 		cmocka_unit_test(test_init_refusals),
+		cmocka_unit_test(test_structured_update),
+		cmocka_unit_test(test_structured_refusals),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -21,6 +21,11 @@ typedef void (*ukf_process_fn)(gd_real *ret_x, const gd_real *x, const gd_real *
                                void *ctx);
 /* z = h(x, u): the predicted measurement vector for state x. */
 typedef void (*ukf_measure_fn)(gd_real *ret_z, const gd_real *x, const gd_real *u, void *ctx);
+/* The gradient of h's affine rows (ukf_config.lin_rows), nz x nx row-major:
+ * writes the nx entries of each of those rows (the others are not read).
+ * Called once per update with the predicted mean; by definition of the rows
+ * the gradient does not depend on x, but it may on u and ctx. */
+typedef void (*ukf_gradient_fn)(gd_real *ret_h, const gd_real *x, const gd_real *u, void *ctx);
 
 struct ukf_config {
 	int nx, nz, nu;            /* dimensions, each <= its maximum; nu may be 0 */
@@ -35,7 +40,14 @@ struct ukf_config {
 	const gd_real *x_max;      /* nx or NULL: upper bounds applied to the mean */
 	ukf_process_fn f;
 	ukf_measure_fn h;
-	void *ctx;                 /* passed to f and h */
+	void *ctx;                 /* passed to f, h and h_grad */
+	/* The measurement's structure, optional (docs/ukf.md, "The structured
+	 * update"); both masks 0 (the default): every row through every sigma
+	 * point. */
+	unsigned lin_rows;         /* bit k: row k of h is affine in the state, its
+	                              gradient given by h_grad */
+	unsigned nonlin_states;    /* bit i: a row not in lin_rows reads state i */
+	ukf_gradient_fn h_grad;    /* needed when lin_rows is not 0 */
 };
 
 /* Defaults that keep every mean weight non-negative (alpha 1, beta 2, kappa 0:
@@ -92,7 +104,12 @@ struct ukf {
 	                                               uncertainty (Schmidt); 0 after ukf_init */
 	ukf_process_fn f;
 	ukf_measure_fn h;
+	ukf_gradient_fn h_grad;
 	void *ctx;
+	unsigned lin_rows, nonlin_states;           /* from ukf_config; both set to 0
+	                                               after ukf_init, the update is
+	                                               the plain sigma-point one
+	                                               (the tests compare the two) */
 	struct ukf_counters n;
 	unsigned events;                            /* UKF_EVENT_* of the last predict or
 	                                               update, whatever it returned */
@@ -101,11 +118,13 @@ struct ukf {
 	_Alignas(16) gd_real sig[UKF_NSIG_MAX * UKF_NX_PAD]; /* rows of UKF_NX_PAD */
 	gd_real zsig[UKF_NSIG_MAX * UKF_NZ_MAX];
 	gd_real l[UKF_NX_MAX * UKF_NX_MAX];
+	gd_real hg[UKF_NZ_MAX * UKF_NX_MAX];        /* h_grad's output, nz x nx */
 };
 
 /* Returns 0, or -EINVAL for bad dimensions, a missing function or matrix, a
  * non-finite x0, P0, Q or R, a non-SPD P0, n + lambda <= 0, bounds that cross
- * or that x0 violates.  P0, Q and R are stored symmetrised.  On failure *u is
+ * or that x0 violates, lin_rows or nonlin_states with bits beyond nz or nx,
+ * lin_rows without h_grad.  P0, Q and R are stored symmetrised.  On failure *u is
  * left unusable. */
 int ukf_init(struct ukf *u, const struct ukf_config *cfg);
 
