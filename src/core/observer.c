@@ -256,6 +256,33 @@ static void obs_measure(gd_real *ret_z, const gd_real *x, const gd_real *u, void
 		ret_z[OBS_MEAS_AY] = gain * ay;
 }
 
+/* The gradient of obs_measure's affine rows, r and ay, when the ay gain is
+ * not a state (then ay is the gain times a sum of the forces: bilinear, and
+ * the UKF takes every row through every sigma point).  The rest of the row
+ * is zero: ay reads only the forces (scaled), r only r. */
+static void obs_measure_grad(gd_real *ret_h, const gd_real *x, const gd_real *u, void *ctx)
+{
+	const struct observer *o = ctx;
+	const int nx = o->nx;
+	gd_real *hr = ret_h + OBS_MEAS_YAW_RATE * nx, *ha = ret_h + OBS_MEAS_AY * nx;
+	/* obs_measure's ay: ay + tilt with the roll mode, else the fixed gain's */
+	gd_real k = o->veh.roll_freq_hz > GD_R(0.0) ? GD_R(1.0) : o->ay_gain_nominal;
+	gd_real d[VEHICLE_WHEEL_N];
+	int i;
+
+	(void)x;
+	(void)u;
+	assert(nx <= OBS_ST_AY_GAIN);
+	for (i = 0; i < nx; i++)
+		hr[i] = ha[i] = GD_R(0.0);
+	hr[OBS_ST_YAW_RATE] = GD_R(1.0);
+	vehicle_model_measure_ay_grad(&o->veh, &o->in, d);
+	ha[OBS_ST_FY_FL] = k * d[VEHICLE_WHEEL_FL] * o->scale[OBS_ST_FY_FL];
+	ha[OBS_ST_FY_FR] = k * d[VEHICLE_WHEEL_FR] * o->scale[OBS_ST_FY_FR];
+	ha[OBS_ST_FY_RL] = k * d[VEHICLE_WHEEL_RL] * o->scale[OBS_ST_FY_RL];
+	ha[OBS_ST_FY_RR] = k * d[VEHICLE_WHEEL_RR] * o->scale[OBS_ST_FY_RR];
+}
+
 /* ---- set-up ---------------------------------------------------------------- */
 
 /* The understeer gradient of the configured car, road-wheel rad per m/s^2:
@@ -396,6 +423,12 @@ static int init_ukf(struct observer *o, const char **ret_field)
 	cfg.f = obs_process;
 	cfg.h = obs_measure;
 	cfg.ctx = o;
+	if (nx <= OBS_ST_AY_GAIN) {
+		/* the structured update (docs/ukf.md): r and ay affine, vx = Vg cos beta */
+		cfg.lin_rows = (1u << OBS_MEAS_YAW_RATE) | (1u << OBS_MEAS_AY);
+		cfg.nonlin_states = (1u << OBS_ST_VG) | (1u << OBS_ST_BETA);
+		cfg.h_grad = obs_measure_grad;
+	}
 	rc = ukf_init(&o->ukf, &cfg);
 	if (rc < 0 && ret_field)
 		*ret_field = "alpha";

@@ -324,4 +324,17 @@ static inline void vehicle_model_measure(const struct vehicle_params *p,
 	                (fy[VEHICLE_WHEEL_RL] + fy[VEHICLE_WHEEL_RR])) * in->per_mass;
 }
 
+/* The gradient of vehicle_model_measure's ay in the four forces, in which it
+ * is linear (the UKF's structured update takes the ay row as affine). */
+static inline void vehicle_model_measure_ay_grad(const struct vehicle_params *p,
+                                                 const struct vehicle_inputs *in,
+                                                 gd_real ret_day_dfy[VEHICLE_WHEEL_N])
+{
+	(void)p;
+	ret_day_dfy[VEHICLE_WHEEL_FL] = in->cos_delta * in->per_mass;
+	ret_day_dfy[VEHICLE_WHEEL_FR] = in->cos_delta * in->per_mass;
+	ret_day_dfy[VEHICLE_WHEEL_RL] = in->per_mass;
+	ret_day_dfy[VEHICLE_WHEEL_RR] = in->per_mass;
+}
+
 #endif

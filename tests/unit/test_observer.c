@@ -603,6 +603,86 @@ static void test_ay_gain_state(void **state)
 		assert_true(sqrt(st.fy_sq[w] / st.n) < 290.0);
 }
 
+/* The UKF's structured update (docs/ukf.md, "The structured update": r and
+ * ay affine, vx from Vg and beta alone) against its plain sigma-point update
+ * in the same observer: the outputs agree to rounding over the slalom and
+ * the friction step, with the roll mode and with static roll.  Fails if the
+ * gradient obs_measure_grad declares is not obs_measure's. */
+/* Measured 3.6e-12 sd in double, 2.7e-3 in float (its rounding, carried
+ * over 2000 steps); one front wheel's cos(delta) left out of the gradient
+ * gives 3.1e-2 in float. */
+#ifdef GRIPD_REAL_FLOAT
+#define STRUCT_TOL 1e-2
+#else
+#define STRUCT_TOL 1e-8
+#endif
+
+static double struct_diff(gd_real a, gd_real b, gd_real scale)
+{
+	return fabs((double)a - (double)b) / fmax(fabs((double)scale), 1e-6);
+}
+
+static void test_structured_update_same(void **state)
+{
+	static struct observer a, b;
+	struct vehicle_params vp;
+	struct observer_tuning tun;
+	struct sim_vehicle_params tp;
+	struct sim_sensor_params sp;
+	struct sim_openloop ta, tb;
+	struct observer_output ea, eb;
+	uint64_t seed = test_seed();
+	int roll, k, w;
+
+	(void)state;
+	for (roll = 0; roll < 2; roll++) {
+		double worst = 0.0;
+		int status_diff = 0;
+
+		vehicle_params_defaults(&vp);
+		if (!roll)
+			vp.roll_freq_hz = GD_R(0.0);
+		observer_tuning_defaults(&tun);
+		assert_int_equal(observer_init(&a, &vp, &tun, NULL), 0);
+		assert_int_equal(observer_init(&b, &vp, &tun, NULL), 0);
+		assert_true(a.ukf.lin_rows != 0u);
+		b.ukf.lin_rows = b.ukf.nonlin_states = 0u;
+		sim_openloop_default_params(&tp, &sp);
+		sim_openloop_init(&ta, &tp, &sp, 60.0 / 3.6, seed);
+		sim_openloop_init(&tb, &tp, &sp, 60.0 / 3.6, seed);
+		for (k = 0; k < 2000; k++) {
+			slalom_step(&a, &tp, &ta, k, &ea);
+			slalom_step(&b, &tp, &tb, k, &eb);
+			status_diff += ea.status != eb.status;
+			worst = fmax(worst, struct_diff(ea.vg_mps, eb.vg_mps, eb.vg_sd_mps));
+			worst = fmax(worst, struct_diff(ea.yaw_rate_rps, eb.yaw_rate_rps, eb.yaw_rate_sd_rps));
+			worst = fmax(worst, struct_diff(ea.beta_rad, eb.beta_rad, eb.beta_sd_rad));
+			worst = fmax(worst, struct_diff(ea.beta_sd_rad, eb.beta_sd_rad, eb.beta_sd_rad));
+			worst = fmax(worst, struct_diff(ea.mu, eb.mu, eb.mu_sd));
+			worst = fmax(worst, struct_diff(ea.mu_sd, eb.mu_sd, eb.mu_sd));
+			worst = fmax(worst, struct_diff(ea.c_front, eb.c_front, eb.c_front_sd));
+			worst = fmax(worst, struct_diff(ea.c_rear, eb.c_rear, eb.c_rear_sd));
+			worst = fmax(worst, struct_diff(ea.nis, eb.nis, GD_R(1.0) + eb.nis));
+			for (w = 0; w < 4; w++) {
+				worst = fmax(worst, struct_diff(ea.fy_n[w], eb.fy_n[w], eb.fy_sd_n[w]));
+				worst = fmax(worst, struct_diff(ea.fy_sd_n[w], eb.fy_sd_n[w], eb.fy_sd_n[w]));
+			}
+		}
+		print_message("%s: structured against sigma-point update, largest difference %.3g sd "
+		              "(tolerance %.3g), %d steps with another status\n",
+		              roll ? "roll mode" : "static roll", worst, STRUCT_TOL, status_diff);
+		assert_int_equal(status_diff, 0);
+		assert_true(worst <= STRUCT_TOL);
+	}
+	/* with the ay-gain state ay is bilinear: the plain update */
+	observer_tuning_defaults(&tun);
+	tun.estimate_ay_gain = 1;
+	vehicle_params_defaults(&vp);
+	assert_int_equal(observer_init(&a, &vp, &tun, NULL), 0);
+	assert_int_equal(a.ukf.lin_rows, 0);
+	assert_int_equal(a.ukf.nonlin_states, 0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -618,6 +698,7 @@ int main(void)
 		cmocka_unit_test(test_gap_restarts),
 		cmocka_unit_test(test_refused_first_step_holds_prior),
 		cmocka_unit_test(test_ay_gain_state),
+		cmocka_unit_test(test_structured_update_same),
 	};
 
 	return cmocka_run_group_tests(tests, NULL, NULL);
