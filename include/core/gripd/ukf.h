@@ -106,10 +106,10 @@ struct ukf {
 	ukf_measure_fn h;
 	ukf_gradient_fn h_grad;
 	void *ctx;
-	unsigned lin_rows, nonlin_states;           /* from ukf_config; both set to 0
-	                                               after ukf_init, the update is
-	                                               the plain sigma-point one
-	                                               (the tests compare the two) */
+	unsigned lin_rows, nonlin_states;           /* from ukf_config; setting both
+	                                               to 0 after ukf_init gives the
+	                                               plain sigma-point update (the
+	                                               tests compare the two) */
 	struct ukf_counters n;
 	unsigned events;                            /* UKF_EVENT_* of the last predict or
 	                                               update, whatever it returned */
