@@ -161,27 +161,13 @@ void mugrid_decay(struct mugrid *g, gd_real keep)
 #define TRI(j, k) ((j) * ((j) + 1) / 2 + (k))
 #define MUGRID_TRI (MUGRID_BIASES * (MUGRID_BIASES + 1) / 2)
 
-void mugrid_take(struct mugrid *g, const struct mugrid_sample s[MUGRID_AXLES], gd_real w,
-                 const struct mugrid_post *post)
+void mugrid_take(struct mugrid *g, const struct mugrid_post *post)
 {
-	const gd_real f = g->fade;
-	int axle, i, j, k;
-
-	for (axle = 0; axle < MUGRID_AXLES; axle++) {
-		gd_real iv = w / s[axle].v;
-
-		assert(s[axle].v > GD_R(0.0));
-		for (i = 0; i < MUGRID_N; i++) {
-			const gd_real r = s[axle].r[i], *a = s[axle].a[i];
-
-			g->s_rr[axle][i] = f * g->s_rr[axle][i] + iv * r * r;
-			for (j = 0; j < MUGRID_BIASES; j++) {
-				g->s_ra[axle][i][j] = f * g->s_ra[axle][i][j] + iv * r * a[j];
-				for (k = 0; k <= j; k++)
-					g->s_aa[axle][i][TRI(j, k)] = f * g->s_aa[axle][i][TRI(j, k)] + iv * a[j] * a[k];
-			}
-		}
-	}
+	/* a candidate of this grid as it is: no forgetting since */
+	assert(post->fade == g->fade);
+	memcpy(g->s_rr, post->s_rr, sizeof(g->s_rr));
+	memcpy(g->s_ra, post->s_ra, sizeof(g->s_ra));
+	memcpy(g->s_aa, post->s_aa, sizeof(g->s_aa));
 	g->fade = GD_R(1.0);
 	memcpy(g->p, post->p, sizeof(g->p));
 	g->mean = post->mean;
@@ -217,6 +203,53 @@ static void active_biases(const gd_real d[MUGRID_BIASES], struct active *ret)
  * det(I + D F) = det(D) det(M).  M is factored (Cholesky, n <= MUGRID_BIASES),
  * and det(M) taken as the product of the squared pivots (one logarithm);
  * -EDOM if the factorisation fails. */
+/* marginal for all three biases active: the same operations in the same
+ * order as the general loop below, without its index arithmetic (the grid's
+ * commonest case, 96 times per evidence). */
+static int marginal3(const gd_real *sa, const gd_real *saa, gd_real srr, const struct active *act,
+                     gd_real *ret_ll)
+{
+	gd_real l00, l10, l11, l20, l21, l22, y0, y1, y2, v, det_m;
+
+	v = saa[TRI(0, 0)] + act->inv_d[0];
+	if (!(v > GD_R(0.0)))
+		return -EDOM;
+	l00 = GD_SQRT(v);
+	det_m = GD_R(1.0) * v;
+	l10 = saa[TRI(1, 0)] / l00;
+	v = saa[TRI(1, 1)] + act->inv_d[1];
+	v -= l10 * l10;
+	if (!(v > GD_R(0.0)))
+		return -EDOM;
+	l11 = GD_SQRT(v);
+	det_m *= v;
+	l20 = saa[TRI(2, 0)] / l00;
+	v = saa[TRI(2, 1)];
+	v -= l20 * l10;
+	l21 = v / l11;
+	v = saa[TRI(2, 2)] + act->inv_d[2];
+	v -= l20 * l20;
+	v -= l21 * l21;
+	if (!(v > GD_R(0.0)))
+		return -EDOM;
+	l22 = GD_SQRT(v);
+	det_m *= v;
+	y0 = sa[0] / l00;
+	v = sa[1];
+	v -= l10 * y0;
+	y1 = v / l11;
+	v = sa[2];
+	v -= l20 * y0;
+	v -= l21 * y1;
+	y2 = v / l22;
+	v = srr;
+	v -= y0 * y0;
+	v -= y1 * y1;
+	v -= y2 * y2;
+	*ret_ll = GD_R(-0.5) * (v + act->log_det_d + grid_log(det_m));
+	return 0;
+}
+
 static int marginal(const gd_real *sa, const gd_real *saa, gd_real srr, const struct active *act,
                     gd_real *ret_ll)
 {
@@ -272,16 +305,15 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 	}
 	for (i = 0; i < MUGRID_N; i++) {
 		gd_real l = g->logp0[i];
-
 		/* below the friction in use a node gets no probability (the top
-		 * node stays possible): its likelihood is not needed */
-		if (g->mu[i] < mu_lb && i < MUGRID_N - 1) {
-			ll[i] = GD_R(0.0);
-			continue;
-		}
-		for (a = 0; a < MUGRID_AXLES; a++) {
-			gd_real la, srr = f * g->s_rr[a][i], sa[MUGRID_BIASES], saa[MUGRID_TRI];
+		 * node stays possible): its likelihood is not needed, its sums
+		 * are */
+		int below = g->mu[i] < mu_lb && i < MUGRID_N - 1;
 
+		for (a = 0; a < MUGRID_AXLES; a++) {
+			gd_real la, *sa = ret->s_ra[a][i], *saa = ret->s_aa[a][i];
+
+			ret->s_rr[a][i] = f * g->s_rr[a][i];
 			for (j = 0; j < MUGRID_BIASES; j++)
 				sa[j] = f * g->s_ra[a][i][j];
 			for (j = 0; j < MUGRID_TRI; j++)
@@ -289,16 +321,23 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 			if (s) {
 				const gd_real r = s[a].r[i], *ra = s[a].a[i];
 
-				srr += iv[a] * r * r;
+				ret->s_rr[a][i] += iv[a] * r * r;
 				for (j = 0; j < MUGRID_BIASES; j++) {
 					sa[j] += iv[a] * r * ra[j];
 					for (k = 0; k <= j; k++)
 						saa[TRI(j, k)] += iv[a] * ra[j] * ra[k];
 				}
 			}
-			if (marginal(sa, saa, srr, &act[a], &la) < 0)
+			if (below)
+				continue;
+			if ((act[a].n == MUGRID_BIASES ? marginal3(sa, saa, ret->s_rr[a][i], &act[a], &la)
+			                               : marginal(sa, saa, ret->s_rr[a][i], &act[a], &la)) < 0)
 				return -EINVAL;
 			l += la;
+		}
+		if (below) {
+			ll[i] = GD_R(0.0);
+			continue;
 		}
 		if (!isfinite(l))
 			return -EINVAL;
@@ -319,6 +358,7 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 	for (i = 0; i < MUGRID_N; i++)
 		ret->p[i] = p[i] / sum;
 	moments(ret->p, g->mu, &ret->mean, &ret->sd);
+	ret->fade = f;
 	return 0;
 }
 

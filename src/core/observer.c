@@ -948,7 +948,7 @@ static void grid_evidence(struct observer *o, gd_real elapsed_s, gd_real mu_lb)
 			return;
 		move = GD_FABS(post.mean - g->mean);
 		if (move <= g->sd) {
-			mugrid_take(g, smp, weight, &post);
+			mugrid_take(g, &post);
 			return;
 		}
 		weight *= tries == 0 ? g->sd / move : GD_R(0.5);

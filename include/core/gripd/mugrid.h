@@ -48,12 +48,17 @@ struct mugrid_sample {
 	gd_real v;
 };
 
-/* A posterior: p summing to 1, its mean and sd. */
+/* A candidate: the posterior (p summing to 1, its mean and sd) and the sums
+ * the grid would hold with the sample taken in, at the forgetting it was
+ * computed with. */
 struct mugrid_post {
 	gd_real p[MUGRID_N];
 	gd_real mean, sd;
+	gd_real s_rr[MUGRID_AXLES][MUGRID_N];
+	gd_real s_ra[MUGRID_AXLES][MUGRID_N][MUGRID_BIASES];
+	gd_real s_aa[MUGRID_AXLES][MUGRID_N][MUGRID_BIASES * (MUGRID_BIASES + 1) / 2];
+	gd_real fade;
 };
-
 /* A prior: a Gaussian of mean mu0 and sd sd0 truncated to [mu_min, mu_max],
  * and no evidence.  Returns 0 or -EINVAL (not finite, 0 < mu_min < mu_max,
  * sd0 > 0). */
@@ -69,17 +74,16 @@ void mugrid_decay(struct mugrid *g, gd_real keep);
 
 /* The posterior the evidence would give with both axles' samples s taken
  * in at weight w (effective independent samples; s NULL: none), without
- * taking them in, into *ret.  The biases, bias_var and mu_lb as for
- * mugrid_posterior.  Returns 0, or -EINVAL (*ret unchanged). */
+ * taking them in, into *ret with the sums it would leave.  The biases,
+ * bias_var and mu_lb as for mugrid_posterior.  Returns 0, or -EINVAL: for
+ * a bias variance not finite or below zero *ret unchanged, for a sum not
+ * finite *ret not a candidate. */
 int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID_AXLES], gd_real w,
                      const gd_real bias_var[MUGRID_AXLES][MUGRID_BIASES], gd_real mu_lb,
                      struct mugrid_post *ret);
-
-/* Takes both axles' samples in at weight w, and post (their candidate) as
- * the posterior. */
-void mugrid_take(struct mugrid *g, const struct mugrid_sample s[MUGRID_AXLES], gd_real w,
-                 const struct mugrid_post *post);
-
+/* Takes a candidate of g in: its sums and its posterior.  post must come
+ * from mugrid_candidate on g as g is now (no mugrid_decay in between). */
+void mugrid_take(struct mugrid *g, const struct mugrid_post *post);
 /* The posterior from the prior and the evidence, each axle's biases
  * marginalised with their variances bias_var[axle][k] (0: that bias is
  * left out), nothing below mu_lb (the friction in use).  Returns 0, or
