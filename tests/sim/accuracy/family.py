@@ -172,25 +172,37 @@ def draw_car(seed, index):
     sensors = {k: rng.uniform(-a, a) for k, a in SENSOR_OFFSETS}
     t["sensors"] = dict(sensors)
     err = {k: rng.uniform(-a, a) for k, a, _ in USER_ERRORS}
-    user = {
-        "Vehicle.Mass": "%.1f" % (m * (1 + err["Mass"])),
-        "Vehicle.YawInertia": "%.1f" % (iz * (1 + err["YawInertia"])),
-        "Vehicle.L1": "%.3f" % (l1 + rng.uniform(-CG_POS_ERR_M, CG_POS_ERR_M)),
-        "Vehicle.Track": "%.3f" % ((tf + tr) / 2),
-        "Vehicle.CGHeight": "%.3f" % (d["cg_height_m"] * (1 + err["CGHeight"])),
-        "Vehicle.SteeringRatio": "%.3f" % d["steer_ratio"],
-        "Vehicle.CorneringStiffnessFront": "%.0f" % (c_f * (1 + err["CorneringStiffnessFront"])),
-        "Vehicle.CorneringStiffnessRear": "%.0f" % (c_r * (1 + err["CorneringStiffnessRear"])),
-        "Vehicle.RelaxationLength": "%.3f" % (d["relax_len_m"] * (1 + err["RelaxationLength"])),
-        "Vehicle.RollGradient": "%.4f" % (math.radians(d["roll_gradient_deg_per_g"])
-                                          * (1 + err["RollGradient"])),
-        "Vehicle.BrakeFrontShare": "%.3f" % (d["brake_front_share"] + rng.uniform(-SHARE_ERR, SHARE_ERR)),
-        "Vehicle.RollFrontShare": "%.3f" % (d["roll_front_share"] + rng.uniform(-SHARE_ERR, SHARE_ERR)),
-        "Vehicle.Drive": "FWD",
-    }
-    user["Vehicle.L2"] = "%.3f" % (L - float(user["Vehicle.L1"]))
+    # drawn in this order, so that every car stays the same
+    d_l1 = rng.uniform(-CG_POS_ERR_M, CG_POS_ERR_M)
+    d_brake = rng.uniform(-SHARE_ERR, SHARE_ERR)
+    d_roll = rng.uniform(-SHARE_ERR, SHARE_ERR)
+
+    def config(err, d_l1, d_brake, d_roll):
+        c = {
+            "Vehicle.Mass": "%.1f" % (m * (1 + err["Mass"])),
+            "Vehicle.YawInertia": "%.1f" % (iz * (1 + err["YawInertia"])),
+            "Vehicle.L1": "%.3f" % (l1 + d_l1),
+            "Vehicle.Track": "%.3f" % ((tf + tr) / 2),
+            "Vehicle.CGHeight": "%.3f" % (d["cg_height_m"] * (1 + err["CGHeight"])),
+            "Vehicle.SteeringRatio": "%.3f" % d["steer_ratio"],
+            "Vehicle.CorneringStiffnessFront": "%.0f" % (c_f * (1 + err["CorneringStiffnessFront"])),
+            "Vehicle.CorneringStiffnessRear": "%.0f" % (c_r * (1 + err["CorneringStiffnessRear"])),
+            "Vehicle.RelaxationLength": "%.3f" % (d["relax_len_m"] * (1 + err["RelaxationLength"])),
+            "Vehicle.RollGradient": "%.4f" % (math.radians(d["roll_gradient_deg_per_g"])
+                                              * (1 + err["RollGradient"])),
+            "Vehicle.BrakeFrontShare": "%.3f" % (d["brake_front_share"] + d_brake),
+            "Vehicle.RollFrontShare": "%.3f" % (d["roll_front_share"] + d_roll),
+            "Vehicle.Drive": "FWD",
+        }
+        c["Vehicle.L2"] = "%.3f" % (L - float(c["Vehicle.L1"]))
+        return c
+    user = config(err, d_l1, d_brake, d_roll)
+    # the configuration a user who knew the car would write (--exact): the
+    # same keys without the errors; the tyre's shape and load sensitivity
+    # stay at gripd's defaults as in the user's
+    exact = config({k: 0.0 for k in err}, 0.0, 0.0, 0.0)
     warm = float(rng.randint(int(WARMUP_S[0]), int(WARMUP_S[1])))
-    return {"index": index, "truth": t, "user": user, "sensors": sensors, "warmup_s": warm,
+    return {"index": index, "truth": t, "user": user, "exact": exact, "sensors": sensors, "warmup_s": warm,
             "c_eff_front": c_f, "c_eff_rear": c_r, "draw": d}
 
 
@@ -523,7 +535,7 @@ def run_car(job):
     else:
         write_truth(opts.defaults_text, car, params)
     conf = os.path.join(work, "gripd.conf")
-    user = dict(car["user"])
+    user = dict(car["exact"] if opts.exact and car.get("exact") else car["user"])
     for kv in opts.scale:
         k, _, f = kv.partition("=")
         user[k] = "%.6g" % (float(user[k]) * float(f))
@@ -568,7 +580,7 @@ def run_car(job):
                 clean[mode] = d
             m = run_metrics(d, name, glitch, clean.get(mode) if sc == "chicane60" else None)
             if mode != "cold":
-                m.update(learned_errors(car, learned, car["user"]))
+                m.update(learned_errors(car, learned, user))
             m.update({"car": car["index"], "scenario": name, "mode": mode})
             rows.append(m)
             if not opts.keep:
@@ -861,6 +873,11 @@ def mode_report(opts):
          "|ay| ≤ 35 %% of the grip) and the figures are taken from the scenario's start; "
          "**warm-state**, the warm-up is a separate log run first with `gripd --state FILE`, "
          "then the scenario with the same file." % WARMUP_S, ""]
+    if opts.exact:
+        L += ["**Configured exactly** (`--exact`): every car's [Vehicle] section as the car "
+              "is, without the user's errors (the tyre's shape and load sensitivity, and the "
+              "roll mode, still at gripd's defaults). The targets below are for the user's "
+              "configuration; this run shows what its errors cost.", ""]
     if opts.state_note:
         L += [opts.state_note, ""]
     L += ["Run it: `bash scripts/family.sh` (this report: %.0f minutes with 2 workers on the "
@@ -990,8 +1007,9 @@ def mode_report(opts):
         rr = [next((r.get("mu_rmse_exc") for r in rows if r["car"] == c["index"]
                     and r["scenario"] == sc and r["mode"] == wm), None)
               for sc in ("chicane60", "slalom-wet", "sine-snow")]
-        ef = float(c["user"]["Vehicle.CorneringStiffnessFront"]) / c["c_eff_front"] - 1
-        er = float(c["user"]["Vehicle.CorneringStiffnessRear"]) / c["c_eff_rear"] - 1
+        cu = c["exact"] if opts.exact and c.get("exact") else c["user"]
+        ef = float(cu["Vehicle.CorneringStiffnessFront"]) / c["c_eff_front"] - 1
+        er = float(cu["Vehicle.CorneringStiffnessRear"]) / c["c_eff_rear"] - 1
         L.append("| %d | %.0f | %.1f | %.1f | %.2f | %.2f | %+.0f %% / %+.0f %% | %s |" % (
             c["index"], c["truth"]["vehicle"]["mass_kg"], c["c_eff_front"] / 1e3,
             c["c_eff_rear"] / 1e3, c["draw"]["mf_c"], c["draw"]["mf_e"], 100 * ef, 100 * er,
@@ -1038,6 +1056,9 @@ def main():
                    help="check: relative margin (plus an absolute one per figure)")
     p.add_argument("--set", action="append", default=[],
                    help="Vehicle.Key=value for every car's configuration")
+    p.add_argument("--exact", action="store_true",
+                   help="configure every car as it is (no user's errors): what the "
+                        "configuration's errors cost, against the default")
     p.add_argument("--scale", action="append", default=[],
                    help="Vehicle.Key=factor: every car's configured value times factor")
     p.add_argument("--work", help="keep intermediate files here")
