@@ -13,7 +13,8 @@
 # included, divided by the estimate sets it writes; when the shared data is
 # there: $GRIPD_SHARED_DIR, else ../shared beside the checkout), and its
 # frames per second on a long gripsim log (the median of 5 runs, the five
-# shown). Figures only: no time decides anything.
+# shown). For each build also where a step goes: callgrind's exclusive count
+# per function, per step. Figures only: no time decides anything.
 # Usage: scripts/bench.sh [build-root]   (default: ./build-bench)
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -35,6 +36,26 @@ ir_total() { # callgrind's total instruction count of: gripd-bench --count $2 [$
 	rm -f "$out"
 }
 
+# Where a step's instructions go: callgrind's exclusive count per function
+# over N steps less that over 0 steps, per step, the ten largest (inlined
+# code counts in the function it was inlined into).
+step_profile() { # $1: gripd-bench
+	local a b
+	command -v callgrind_annotate >/dev/null || return 0
+	a=$(mktemp)
+	b=$(mktemp)
+	valgrind --tool=callgrind --callgrind-out-file="$a" "$1" --count 0 >/dev/null 2>&1
+	valgrind --tool=callgrind --callgrind-out-file="$b" "$1" --count "$steps" >/dev/null 2>&1
+	echo "  where a step goes (exclusive, per step):"
+	{ callgrind_annotate "$a" 2>/dev/null | sed 's/^/0 /'; callgrind_annotate "$b" 2>/dev/null | sed 's/^/1 /'; } |
+		awk -v n="$steps" '$2 ~ /^[0-9,]+$/ && $0 ~ /:[A-Za-z_]/ {
+			c = $2; gsub(",", "", c); f = $0; sub(/^[^:]*:/, "", f); sub(/ .*/, "", f)
+			v[f] += ($1 == 1 ? c : -c) }
+			END { for (f in v) if (v[f] / n >= 100) printf "%d %s\n", v[f] / n, f }' |
+		sort -rn | head -n 10 | awk '{ printf "    %-30s %7d\n", $2, $1 }'
+	rm -f "$a" "$b"
+}
+
 for real in double float; do
 	dir=$root/$real
 	cmake -S "$top" -B "$dir" ${GRIPD_SHARED_DIR:+-DGRIPD_SHARED_DIR=$GRIPD_SHARED_DIR} -DCMAKE_BUILD_TYPE=Release -DGRIPD_REAL=$real -DGRIPD_WERROR=ON \
@@ -49,6 +70,7 @@ for real in double float; do
 	full=$(ir_total "$dir/src/tools/gripd-bench" "$steps")
 	echo "  callgrind: $(( (full - base) / steps )) instructions per step" \
 		"(($full - $base) / $steps steps)"
+	step_profile "$dir/src/tools/gripd-bench"
 	if [ "$real" = double ]; then
 		tbase=$(ir_total "$dir/src/tools/gripd-bench" 0 --twin)
 		tfull=$(ir_total "$dir/src/tools/gripd-bench" "$steps" --twin)
