@@ -11,6 +11,8 @@
 # tests/system/hil/hil_check.py to judge on the host.
 #
 # HIL_RUNS: which runs (default: nominal stop badcrc busoff).
+# HIL_GRIPD_PREFIX: a command line gripd runs under (tests/system/hil/bench.sh
+# -R: chrt and taskset, for the latency on a real kernel); none by default.
 set -u
 IF=${GRIPD_CAN_IF:-vcan0}
 emulated=
@@ -55,10 +57,16 @@ run() {
 	./hil_recorder -i "$IF" -o rec.log -x 0x0B0,0x0B2 -E -I 5 -d 120 -r ready $emulated >rec.out 2>&1 &
 	rpid=$!
 	wait_for ready "" 10 || { echo "bench: $name: the recorder did not start"; cat rec.out; return 1; }
-	./hil_gripd -c ./gripd-hil.conf -i "$IF" --dbc-input ./gripd.dbc --dbc-output ./gripd.dbc 2>gripd.err &
+	# the prefix execs gripd (chrt, taskset): $! is gripd's pid either way
+	# shellcheck disable=SC2086
+	${HIL_GRIPD_PREFIX:-} ./hil_gripd -c ./gripd-hil.conf -i "$IF" --dbc-input ./gripd.dbc --dbc-output ./gripd.dbc 2>gripd.err &
 	gpid=$!
 	if ! wait_for gripd.err "running (gripd" 20; then
 		echo "bench: $name: gripd did not start"; cat gripd.err; kill "$rpid" 2>/dev/null; return 1
+	fi
+	if [ -n "${HIL_GRIPD_PREFIX:-}" ]; then
+		echo "bench: $name: gripd under '$HIL_GRIPD_PREFIX':" \
+			"$(chrt -p "$gpid" 2>&1 | tr '\n' ' ')$(taskset -cp "$gpid" 2>&1)"
 	fi
 	if [ "$mode" = player ]; then
 		# shellcheck disable=SC2086

@@ -48,7 +48,8 @@ t0=$EPOCHREALTIME
 	--file "$gripd:hil_gripd" --file "$gripsim:hil_gripsim" \
 	--file "$recorder:hil_recorder" --file "$player:hil_player" \
 	--file "$conf:gripd-hil.conf" --file "$dbc:gripd.dbc" \
-	${HIL_RUNS:+--env "HIL_RUNS=$HIL_RUNS"} "${extra[@]}" \
+	${HIL_RUNS:+--env "HIL_RUNS=$HIL_RUNS"} \
+	${HIL_GRIPD_PREFIX:+--env "HIL_GRIPD_PREFIX=$HIL_GRIPD_PREFIX"} "${extra[@]}" \
 	-- "$here/bench-guest.sh" 2>&1 | tee "$work/console.log"
 rc=${PIPESTATUS[0]}
 t1=$EPOCHREALTIME
