@@ -173,9 +173,10 @@ static gd_real model_c(const struct observer *o, gd_real k)
 	return k < o->tun.c_scale_min ? o->tun.c_scale_min : k > o->tun.c_scale_max ? o->tun.c_scale_max : k;
 }
 
-/* Does sigma point x have the predict's centre's Vg, r, beta, mu and
- * stiffness (the forces' columns of a lower factor leave them exactly as
- * they are)?  Then its steady-state forces are the centre's. */
+/* How many of the states ahead of the forces sigma point x has exactly as
+ * the predict's centre: OBS_ST_FY_FL for the forces' columns of a lower
+ * factor (they leave Vg, r, beta, mu and the stiffness as they are), fewer
+ * for the columns before them. */
 static int centre_shared(const struct observer *o, const gd_real *x)
 {
 	int i;
@@ -184,25 +185,34 @@ static int centre_shared(const struct observer *o, const gd_real *x)
 		return 0;
 	for (i = 0; i < OBS_ST_FY_FL; i++)
 		if (!(x[i] == o->centre.key[i]))
-			return 0;
-	return 1;
+			break;
+	return i;
 }
 
-/* The tyre curve at the mean, for the sigma points that share it. */
+/* The tyre curve at the mean, and what it took (the slip, the grip), for the
+ * sigma points that share it: vehicle_model_steady's arithmetic, step by
+ * step. */
 static void centre_set(struct observer *o, const gd_real *x)
 {
 	struct vehicle_state s;
+	gd_real v;
 	int i;
 
-	_Static_assert(OBS_ST_VG < OBS_ST_FY_FL && OBS_ST_YAW_RATE < OBS_ST_FY_FL &&
-	               OBS_ST_BETA < OBS_ST_FY_FL && OBS_ST_MU < OBS_ST_FY_FL &&
-	               OBS_ST_C_FRONT < OBS_ST_FY_FL && OBS_ST_C_REAR < OBS_ST_FY_FL &&
+	_Static_assert(OBS_ST_VG < OBS_ST_BETA && OBS_ST_YAW_RATE < OBS_ST_BETA &&
+	               OBS_ST_BETA < OBS_ST_MU && OBS_ST_MU < OBS_ST_C_FRONT &&
+	               OBS_ST_C_FRONT < OBS_ST_C_REAR && OBS_ST_C_REAR < OBS_ST_FY_FL &&
 	               OBS_ST_FY_RR + 1 == OBS_ST_AY_GAIN,
-	               "what the tyre curve depends on comes before the forces");
+	               "what the slip depends on, then mu, the front and the rear stiffness, then the forces");
 	unscale(o, x, &s);
-	vehicle_model_steady(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
-	                     model_c(o, x[OBS_ST_C_REAR]), &s, &o->centre.sin_beta, &o->centre.cos_beta,
-	                     o->centre.fss_n);
+	v = s.vg_mps;
+	vehicle_model_sincos(s.beta_rad, &o->centre.sin_beta, &o->centre.cos_beta);
+	vehicle_model_tan_alpha(&o->veh, &o->in, v * o->centre.cos_beta, v * o->centre.sin_beta,
+	                        s.yaw_rate_rps, o->centre.tan_alpha);
+	vehicle_model_grips(&o->in, model_mu(o, x), &o->centre.grip);
+	vehicle_model_curves_front(&o->veh, &o->in, o->centre.tan_alpha, &o->centre.grip,
+	                           model_c(o, x[OBS_ST_C_FRONT]), o->centre.fss_n);
+	vehicle_model_curves_rear(&o->veh, &o->in, o->centre.tan_alpha, &o->centre.grip,
+	                          model_c(o, x[OBS_ST_C_REAR]), o->centre.fss_n);
 	for (i = 0; i < OBS_ST_FY_FL; i++)
 		o->centre.key[i] = x[i];
 	o->centre.valid = 1;
@@ -211,17 +221,39 @@ static void centre_set(struct observer *o, const gd_real *x)
 static void obs_process(gd_real *ret_x, const gd_real *x, const gd_real *u, gd_real dt, void *ctx)
 {
 	const struct observer *o = ctx;
+	const struct vehicle_params *p = &o->veh;
 	struct vehicle_state s;
+	int shared;
 
 	(void)u;
 	(void)dt; /* o->in holds the same dt */
 	unscale(o, x, &s);
-	if (centre_shared(o, x))
-		vehicle_model_step_from(&o->veh, &o->in, o->centre.sin_beta, o->centre.cos_beta,
-		                        o->centre.fss_n, &s);
-	else
-		vehicle_model_step(&o->veh, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
+	shared = centre_shared(o, x);
+	if (shared == OBS_ST_FY_FL) {
+		vehicle_model_step_from(p, &o->in, o->centre.sin_beta, o->centre.cos_beta, o->centre.fss_n, &s);
+	} else if (shared > OBS_ST_BETA) {
+		/* Vg, r and beta the centre's: its slip; mu too: its grip; the
+		 * front stiffness too: its front forces */
+		struct vehicle_grip own;
+		const struct vehicle_grip *gr = &o->centre.grip;
+		gd_real fss[VEHICLE_WHEEL_N];
+
+		if (shared == OBS_ST_MU) {
+			vehicle_model_grips(&o->in, model_mu(o, x), &own);
+			gr = &own;
+		}
+		if (shared > OBS_ST_C_FRONT) {
+			fss[VEHICLE_WHEEL_FL] = o->centre.fss_n[VEHICLE_WHEEL_FL];
+			fss[VEHICLE_WHEEL_FR] = o->centre.fss_n[VEHICLE_WHEEL_FR];
+		} else {
+			vehicle_model_curves_front(p, &o->in, o->centre.tan_alpha, gr, model_c(o, x[OBS_ST_C_FRONT]), fss);
+		}
+		vehicle_model_curves_rear(p, &o->in, o->centre.tan_alpha, gr, model_c(o, x[OBS_ST_C_REAR]), fss);
+		vehicle_model_step_from(p, &o->in, o->centre.sin_beta, o->centre.cos_beta, fss, &s);
+	} else {
+		vehicle_model_step(p, &o->in, model_mu(o, x), model_c(o, x[OBS_ST_C_FRONT]),
 		                   model_c(o, x[OBS_ST_C_REAR]), &s);
+	}
 	ret_x[OBS_ST_VG] = s.vg_mps * o->inv_scale[OBS_ST_VG];
 	ret_x[OBS_ST_YAW_RATE] = s.yaw_rate_rps;
 	ret_x[OBS_ST_BETA] = s.beta_rad;

@@ -198,33 +198,62 @@ static inline gd_real vehicle_model_tyre_slope(const struct vehicle_params *p, g
 /* Steady-state lateral forces for body velocity (vx, vy), yaw rate r,
  * friction mu, and the front and rear cornering stiffness scaled by kf, kr
  * (1: as the inputs have them). */
+/* The four tyres' grip at friction mu (struct vehicle_grip). */
+static inline void vehicle_model_grips(const struct vehicle_inputs *in, gd_real mu,
+                                       struct vehicle_grip *ret)
+{
+	/* a friction below VEHICLE_MODEL_MIN_MU is none (keeps 1/mu finite) */
+	gd_real mu_eff = mu > VEHICLE_MODEL_MIN_MU ? mu : GD_R(0.0);
+	gd_real inv_mu = mu_eff > GD_R(0.0) ? GD_R(1.0) / mu_eff : GD_R(0.0);
+
+	/* straight-line: this runs for most sigma points */
+	ret->e[VEHICLE_WHEEL_FL] = vehicle_model_grip(in, VEHICLE_WHEEL_FL, mu_eff, inv_mu,
+	                                              &ret->g_n[VEHICLE_WHEEL_FL], &ret->inv_g[VEHICLE_WHEEL_FL]);
+	ret->e[VEHICLE_WHEEL_FR] = vehicle_model_grip(in, VEHICLE_WHEEL_FR, mu_eff, inv_mu,
+	                                              &ret->g_n[VEHICLE_WHEEL_FR], &ret->inv_g[VEHICLE_WHEEL_FR]);
+	ret->e[VEHICLE_WHEEL_RL] = vehicle_model_grip(in, VEHICLE_WHEEL_RL, mu_eff, inv_mu,
+	                                              &ret->g_n[VEHICLE_WHEEL_RL], &ret->inv_g[VEHICLE_WHEEL_RL]);
+	ret->e[VEHICLE_WHEEL_RR] = vehicle_model_grip(in, VEHICLE_WHEEL_RR, mu_eff, inv_mu,
+	                                              &ret->g_n[VEHICLE_WHEEL_RR], &ret->inv_g[VEHICLE_WHEEL_RR]);
+}
+
+/* The steady-state force of wheel w at its tan(alpha) t and grip, its
+ * stiffness scaled by k. */
+static inline gd_real vehicle_model_curve(const struct vehicle_params *p, const struct vehicle_inputs *in,
+                                          const gd_real t[VEHICLE_WHEEL_N], const struct vehicle_grip *gr,
+                                          gd_real k, int w)
+{
+	return gr->e[w] * vehicle_model_tyre(p, k * in->c_npr[w], t[w], gr->g_n[w], gr->inv_g[w]);
+}
+
+/* Both front (rear) wheels' steady-state forces, the stiffness scaled by k. */
+static inline void vehicle_model_curves_front(const struct vehicle_params *p, const struct vehicle_inputs *in,
+                                              const gd_real t[VEHICLE_WHEEL_N], const struct vehicle_grip *gr,
+                                              gd_real k, gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
+{
+	ret_fy_ss_n[VEHICLE_WHEEL_FL] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_FL);
+	ret_fy_ss_n[VEHICLE_WHEEL_FR] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_FR);
+}
+
+static inline void vehicle_model_curves_rear(const struct vehicle_params *p, const struct vehicle_inputs *in,
+                                             const gd_real t[VEHICLE_WHEEL_N], const struct vehicle_grip *gr,
+                                             gd_real k, gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
+{
+	ret_fy_ss_n[VEHICLE_WHEEL_RL] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_RL);
+	ret_fy_ss_n[VEHICLE_WHEEL_RR] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_RR);
+}
+
 static inline void vehicle_model_tyre_forces(const struct vehicle_params *p, const struct vehicle_inputs *in,
                         gd_real vx, gd_real vy, gd_real r, gd_real mu, gd_real kf, gd_real kr,
                         gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
 {
-	gd_real half_e_r = GD_R(0.5) * p->track_m * r;
-	gd_real td = in->tan_delta;
-	gd_real u_l = vx - half_e_r, u_r = vx + half_e_r; /* forward speed of left/right wheels */
-	gd_real w_f = vy + p->l1_m * r;                   /* lateral speed at the front axle */
-	gd_real w_r = vy - p->l2_m * r;                   /* lateral speed at the rear axle */
-	/* a friction below VEHICLE_MODEL_MIN_MU is none (keeps 1/mu finite) */
-	gd_real mu_eff = mu > VEHICLE_MODEL_MIN_MU ? mu : GD_R(0.0);
-	gd_real inv_mu = mu_eff > GD_R(0.0) ? GD_R(1.0) / mu_eff : GD_R(0.0);
-	gd_real t, g, ig, e;
+	gd_real t[VEHICLE_WHEEL_N];
+	struct vehicle_grip gr;
 
-	/* tan(alpha) = tan(delta - atan(w/u)) = (tan delta u - w) / (u + tan delta w) */
-	t = (td * u_l - w_f) / vehicle_model_max(u_l + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_FL, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_FL] = e * vehicle_model_tyre(p, kf * in->c_npr[VEHICLE_WHEEL_FL], t, g, ig);
-	t = (td * u_r - w_f) / vehicle_model_max(u_r + td * w_f, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_FR, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_FR] = e * vehicle_model_tyre(p, kf * in->c_npr[VEHICLE_WHEEL_FR], t, g, ig);
-	t = -w_r / vehicle_model_max(u_l, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_RL, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_RL] = e * vehicle_model_tyre(p, kr * in->c_npr[VEHICLE_WHEEL_RL], t, g, ig);
-	t = -w_r / vehicle_model_max(u_r, VEHICLE_MODEL_MIN_WHEEL_MPS);
-	e = vehicle_model_grip(in, VEHICLE_WHEEL_RR, mu_eff, inv_mu, &g, &ig);
-	ret_fy_ss_n[VEHICLE_WHEEL_RR] = e * vehicle_model_tyre(p, kr * in->c_npr[VEHICLE_WHEEL_RR], t, g, ig);
+	vehicle_model_tan_alpha(p, in, vx, vy, r, t);
+	vehicle_model_grips(in, mu, &gr);
+	vehicle_model_curves_front(p, in, t, &gr, kf, ret_fy_ss_n);
+	vehicle_model_curves_rear(p, in, t, &gr, kr, ret_fy_ss_n);
 }
 
 /* Body-frame resultant of the wheel forces fy (lateral, wheel frame) and the

@@ -186,10 +186,14 @@ struct observer {
 	struct vehicle_inputs in;      /* this step's inputs, read by the model functions */
 	/* the predict's centre: what the tyre curve gave at the mean.  The
 	 * sigma points of the forces' columns have the same Vg, r, beta, mu and
-	 * stiffness, and reuse it (obs_process) */
+	 * stiffness, and reuse it all; those of mu's and the stiffness scales'
+	 * columns the same Vg, r and beta, and reuse the slip (and the grip, and
+	 * the front forces, as far as they agree: obs_process) */
 	struct {
 		gd_real key[OBS_ST_FY_FL]; /* the mean's states ahead of the forces */
 		gd_real sin_beta, cos_beta;
+		gd_real tan_alpha[VEHICLE_WHEEL_N];
+		struct vehicle_grip grip;
 		gd_real fss_n[VEHICLE_WHEEL_N];
 		int valid;
 	} centre;

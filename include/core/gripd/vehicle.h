@@ -124,6 +124,15 @@ struct vehicle_inputs {
 	gd_real relax_mean;               /* (1 - relax_keep) / (V dt / sigma): step mean */
 };
 
+/* The four tyres' grip at one friction mu, for one step's inputs: the
+ * friction ellipse's factor on the lateral force (docs/model.md, "Combined
+ * slip"), mu Fz (N) and 1 / (mu Fz) (1/N). */
+struct vehicle_grip {
+	gd_real e[VEHICLE_WHEEL_N];
+	gd_real g_n[VEHICLE_WHEEL_N];
+	gd_real inv_g[VEHICLE_WHEEL_N];
+};
+
 /* Inputs for one step of dt_s from the steering-wheel angle (rad), the
  * measured ax, ay (m/s^2, ay as the sensor reads it, body roll included) and
  * the speed used for the tyre relaxation (m/s, the wheel speeds'). */
