@@ -90,6 +90,28 @@ static gd_real grid_log(gd_real x)
 	return GD_R(2.0) * s * t + (gd_real)e * ln2;
 }
 
+/* log(a b) for a, b > 0 normal, without forming a b (which could leave
+ * the range of a float): the mantissas' product and the exponents' sum. */
+static gd_real grid_log2(gd_real a, gd_real b)
+{
+	const gd_real ln2 = GD_R(0.69314718055994530942);
+	int ea, eb, e;
+	gd_real m = grid_frexp(a, &ea) * grid_frexp(b, &eb), s, s2, t = GD_R(0.0);
+	int n;
+
+	/* m in [1/4, 1): into [sqrt(1/2), sqrt(2)) */
+	e = ea + eb;
+	while (m < GD_R(0.70710678118654752440)) {
+		m *= GD_R(2.0);
+		e--;
+	}
+	s = (m - GD_R(1.0)) / (m + GD_R(1.0));
+	s2 = s * s;
+	for (n = 21; n >= 1; n -= 2)
+		t = GD_R(1.0) / (gd_real)n + s2 * t;
+	return GD_R(2.0) * s * t + (gd_real)e * ln2;
+}
+
 static void moments(const gd_real p[MUGRID_N], const gd_real mu[MUGRID_N], gd_real *ret_mean,
                     gd_real *ret_sd)
 {
@@ -197,17 +219,11 @@ static void active_biases(const gd_real d[MUGRID_BIASES], struct active *ret)
 	ret->log_det_d = ret->n ? grid_log(det) : GD_R(0.0);
 }
 
-/* With r = A b + e over the samples, b ~ N(0, D) shared by all of them and
- * e white, F = A' V^-1 A and s = A' V^-1 r: the marginal log-likelihood is
- * -1/2 [S_rr - s' M^-1 s] - 1/2 log det(I + D F), M = D^-1 + F, and
- * det(I + D F) = det(D) det(M).  M is factored (Cholesky, n <= MUGRID_BIASES),
- * and det(M) taken as the product of the squared pivots (one logarithm);
- * -EDOM if the factorisation fails. */
 /* marginal for all three biases active: the same operations in the same
  * order as the general loop below, without its index arithmetic (the grid's
  * commonest case, 96 times per evidence). */
 static int marginal3(const gd_real *sa, const gd_real *saa, gd_real srr, const struct active *act,
-                     gd_real *ret_ll)
+                     gd_real *ret_q, gd_real *ret_det)
 {
 	gd_real l00, l10, l11, l20, l21, l22, y0, y1, y2, v, det_m;
 
@@ -246,12 +262,21 @@ static int marginal3(const gd_real *sa, const gd_real *saa, gd_real srr, const s
 	v -= y0 * y0;
 	v -= y1 * y1;
 	v -= y2 * y2;
-	*ret_ll = GD_R(-0.5) * (v + act->log_det_d + grid_log(det_m));
+	*ret_q = v + act->log_det_d;
+	*ret_det = det_m;
 	return 0;
 }
 
+/* With r = A b + e over the samples, b ~ N(0, D) shared by all of them and
+ * e white, F = A' V^-1 A and s = A' V^-1 r: the marginal log-likelihood is
+ * -1/2 [S_rr - s' M^-1 s] - 1/2 log det(I + D F), M = D^-1 + F, and
+ * det(I + D F) = det(D) det(M).  M is factored (Cholesky, n <= MUGRID_BIASES)
+ * and det(M) taken as the product of the squared pivots.  Returns in *ret_q
+ * S_rr - s' M^-1 s + log det D and in *ret_det det(M), whose logarithm the
+ * caller takes once for both axles (grid_log2); -EDOM if the factorisation
+ * fails. */
 static int marginal(const gd_real *sa, const gd_real *saa, gd_real srr, const struct active *act,
-                    gd_real *ret_ll)
+                    gd_real *ret_q, gd_real *ret_det)
 {
 	gd_real l[MUGRID_BIASES][MUGRID_BIASES], y[MUGRID_BIASES];
 	gd_real q = srr, det_m = GD_R(1.0);
@@ -283,7 +308,8 @@ static int marginal(const gd_real *sa, const gd_real *saa, gd_real srr, const st
 		y[j] = v / l[j][j];
 		q -= y[j] * y[j];
 	}
-	*ret_ll = GD_R(-0.5) * (q + act->log_det_d + (act->n ? grid_log(det_m) : GD_R(0.0)));
+	*ret_q = q + act->log_det_d;
+	*ret_det = det_m;
 	return 0;
 }
 
@@ -304,14 +330,14 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 		iv[a] = s ? w / s[a].v : GD_R(0.0);
 	}
 	for (i = 0; i < MUGRID_N; i++) {
-		gd_real l = g->logp0[i];
+		gd_real l = g->logp0[i], q[MUGRID_AXLES], det[MUGRID_AXLES];
 		/* below the friction in use a node gets no probability (the top
 		 * node stays possible): its likelihood is not needed, its sums
 		 * are */
 		int below = g->mu[i] < mu_lb && i < MUGRID_N - 1;
 
 		for (a = 0; a < MUGRID_AXLES; a++) {
-			gd_real la, *sa = ret->s_ra[a][i], *saa = ret->s_aa[a][i];
+			gd_real *sa = ret->s_ra[a][i], *saa = ret->s_aa[a][i];
 
 			ret->s_rr[a][i] = f * g->s_rr[a][i];
 			for (j = 0; j < MUGRID_BIASES; j++)
@@ -330,11 +356,13 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 			}
 			if (below)
 				continue;
-			if ((act[a].n == MUGRID_BIASES ? marginal3(sa, saa, ret->s_rr[a][i], &act[a], &la)
-			                               : marginal(sa, saa, ret->s_rr[a][i], &act[a], &la)) < 0)
+			if ((act[a].n == MUGRID_BIASES ? marginal3(sa, saa, ret->s_rr[a][i], &act[a], &q[a], &det[a])
+			                               : marginal(sa, saa, ret->s_rr[a][i], &act[a], &q[a], &det[a])) < 0)
 				return -EINVAL;
-			l += la;
 		}
+		_Static_assert(MUGRID_AXLES == 2, "one logarithm for both axles' determinants");
+		if (!below)
+			l += GD_R(-0.5) * (q[0] + q[1] + grid_log2(det[0], det[1]));
 		if (below) {
 			ll[i] = GD_R(0.0);
 			continue;
