@@ -226,18 +226,25 @@ static inline gd_real vehicle_model_curve(const struct vehicle_params *p, const 
 	return gr->e[w] * vehicle_model_tyre(p, k * in->c_npr[w], t[w], gr->g_n[w], gr->inv_g[w]);
 }
 
-/* Both front (rear) wheels' steady-state forces, the stiffness scaled by k. */
-static inline void vehicle_model_curves_front(const struct vehicle_params *p, const struct vehicle_inputs *in,
-                                              const gd_real t[VEHICLE_WHEEL_N], const struct vehicle_grip *gr,
-                                              gd_real k, gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
+/* Both front (rear) wheels' steady-state forces, the stiffness scaled by k.
+ * Always inlined: GCC 12 made calls of them, 390 instructions a step. */
+#define VEHICLE_MODEL_INLINE static inline __attribute__((always_inline))
+
+VEHICLE_MODEL_INLINE void vehicle_model_curves_front(const struct vehicle_params *p,
+                                                     const struct vehicle_inputs *in,
+                                                     const gd_real t[VEHICLE_WHEEL_N],
+                                                     const struct vehicle_grip *gr, gd_real k,
+                                                     gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
 {
 	ret_fy_ss_n[VEHICLE_WHEEL_FL] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_FL);
 	ret_fy_ss_n[VEHICLE_WHEEL_FR] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_FR);
 }
 
-static inline void vehicle_model_curves_rear(const struct vehicle_params *p, const struct vehicle_inputs *in,
-                                             const gd_real t[VEHICLE_WHEEL_N], const struct vehicle_grip *gr,
-                                             gd_real k, gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
+VEHICLE_MODEL_INLINE void vehicle_model_curves_rear(const struct vehicle_params *p,
+                                                    const struct vehicle_inputs *in,
+                                                    const gd_real t[VEHICLE_WHEEL_N],
+                                                    const struct vehicle_grip *gr, gd_real k,
+                                                    gd_real ret_fy_ss_n[VEHICLE_WHEEL_N])
 {
 	ret_fy_ss_n[VEHICLE_WHEEL_RL] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_RL);
 	ret_fy_ss_n[VEHICLE_WHEEL_RR] = vehicle_model_curve(p, in, t, gr, k, VEHICLE_WHEEL_RR);
