@@ -56,18 +56,25 @@ static gd_real grid_ldexp(gd_real x, int k)
 	memcpy(&p, &b, sizeof(p));
 	return x * p;
 }
+/* e^x for |x| <= 700 (the grid's x lies in (-60, 0]). */
 static gd_real grid_exp(gd_real x)
 {
 	/* x = k ln2 + r, |r| <= ln2 / 2; e^r by its Taylor series to r^13
 	 * (truncation below 2e-17 relative) */
 	const gd_real ln2 = GD_R(0.69314718055994530942);
-	gd_real kf = GD_FLOOR(x / ln2 + GD_R(0.5));
-	gd_real r = x - kf * ln2, t = GD_R(1.0);
-	int n;
+	gd_real y = x / ln2 + GD_R(0.5), kf, r, t = GD_R(1.0);
+	int k, n;
 
+	assert(x >= GD_R(-700.0) && x <= GD_R(700.0));
+	/* floor(y) without a call */
+	k = (int)y;
+	if ((gd_real)k > y)
+		k--;
+	kf = (gd_real)k;
+	r = x - kf * ln2;
 	for (n = 13; n >= 1; n--)
 		t = GD_R(1.0) + t * r / (gd_real)n;
-	return grid_ldexp(t, (int)kf);
+	return grid_ldexp(t, k);
 }
 
 static gd_real grid_log(gd_real x)
@@ -339,20 +346,29 @@ int mugrid_candidate(const struct mugrid *g, const struct mugrid_sample s[MUGRID
 		for (a = 0; a < MUGRID_AXLES; a++) {
 			gd_real *sa = ret->s_ra[a][i], *saa = ret->s_aa[a][i];
 
+			_Static_assert(MUGRID_BIASES == 3, "the sums written out for three biases");
 			ret->s_rr[a][i] = f * g->s_rr[a][i];
-			for (j = 0; j < MUGRID_BIASES; j++)
-				sa[j] = f * g->s_ra[a][i][j];
+			sa[0] = f * g->s_ra[a][i][0];
+			sa[1] = f * g->s_ra[a][i][1];
+			sa[2] = f * g->s_ra[a][i][2];
 			for (j = 0; j < MUGRID_TRI; j++)
 				saa[j] = f * g->s_aa[a][i][j];
 			if (s) {
+				/* (w / v) r a_j and (w / v) a_j a_k, k <= j, each
+				 * product from the left */
 				const gd_real r = s[a].r[i], *ra = s[a].a[i];
+				const gd_real v0 = iv[a] * ra[0], v1 = iv[a] * ra[1], v2 = iv[a] * ra[2];
 
 				ret->s_rr[a][i] += iv[a] * r * r;
-				for (j = 0; j < MUGRID_BIASES; j++) {
-					sa[j] += iv[a] * r * ra[j];
-					for (k = 0; k <= j; k++)
-						saa[TRI(j, k)] += iv[a] * ra[j] * ra[k];
-				}
+				sa[0] += iv[a] * r * ra[0];
+				sa[1] += iv[a] * r * ra[1];
+				sa[2] += iv[a] * r * ra[2];
+				saa[TRI(0, 0)] += v0 * ra[0];
+				saa[TRI(1, 0)] += v1 * ra[0];
+				saa[TRI(1, 1)] += v1 * ra[1];
+				saa[TRI(2, 0)] += v2 * ra[0];
+				saa[TRI(2, 1)] += v2 * ra[1];
+				saa[TRI(2, 2)] += v2 * ra[2];
 			}
 			if (below)
 				continue;
