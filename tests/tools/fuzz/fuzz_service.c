@@ -250,8 +250,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		unsigned len = fuzz_take(&rd);
 		if (len & 0x80u)
 			f.flags |= CANFRAME_FD;
-		f.len = (uint8_t)((len & 0x7Fu) > 64u ? 64u : (len & 0x7Fu));
-		for (unsigned i = 0; i < f.len; i++)
+		f.len = (uint8_t)((len & 0x7Fu) > CANFRAME_DATA_MAX ? CANFRAME_DATA_MAX : (len & 0x7Fu));
+		/* the bound again in the loop: GCC 12 at -O2 vectorises the loop
+		 * without it and warns of a write past data (-Wstringop-overflow) */
+		for (unsigned i = 0; i < f.len && i < CANFRAME_DATA_MAX; i++)
 			f.data[i] = (uint8_t)fuzz_take(&rd);
 		f.time_us = t > 0 ? (uint64_t)t : 0u;
 		if (flags & 4u) {
