@@ -389,6 +389,47 @@ int codec_encode(const struct dbc *db, const struct dbc_signal *sig, double phys
 	return w < 0 ? w : r;
 }
 
+/* The word's bytes the other way round: a Motorola field, contiguous in the
+ * big-endian word (frame byte 0 most significant), placed in the
+ * little-endian one. */
+static inline uint64_t swap_bytes(uint64_t x)
+{
+#if defined(__GNUC__) || defined(__clang__)
+	return __builtin_bswap64(x);
+#else
+	x = ((x & UINT64_C(0x00FF00FF00FF00FF)) << 8) | ((x >> 8) & UINT64_C(0x00FF00FF00FF00FF));
+	x = ((x & UINT64_C(0x0000FFFF0000FFFF)) << 16) | ((x >> 16) & UINT64_C(0x0000FFFF0000FFFF));
+	return (x << 32) | (x >> 32);
+#endif
+}
+
+/* Where the field lies in the message's word. Intel: value bit i is frame
+ * bit start + i, which is word bit start + i. Motorola: value bit i is at
+ * big-endian index msb + len - 1 - i (frame_bit()), which is bit
+ * 63 - (msb + len - 1 - i) of the big-endian word: the value shifted up by
+ * 64 - (msb + len) there, byte-swapped into the little-endian word. */
+static void word_place(struct codec_field *ret, const struct dbc_signal *sig)
+{
+	uint64_t field = ret->range.mask;
+
+	ret->word = ret->msg_len <= 8u && ret->need <= ret->msg_len;
+	ret->word_swap = false;
+	ret->word_shift = 0;
+	ret->word_mask = 0;
+	if (!ret->word)
+		return;
+	if (sig->byte_order == DBC_INTEL) {
+		ret->word_shift = (uint8_t)sig->start_bit;
+		ret->word_mask = field << ret->word_shift;
+	} else {
+		unsigned msb = 8u * (sig->start_bit / 8u) + 7u - sig->start_bit % 8u;
+
+		ret->word_swap = true;
+		ret->word_shift = (uint8_t)(64u - (msb + sig->length));
+		ret->word_mask = swap_bytes(field << ret->word_shift);
+	}
+}
+
 void codec_field_init(struct codec_field *ret, const struct dbc *db, const struct dbc_signal *sig)
 {
 	unsigned bit;
@@ -403,6 +444,7 @@ void codec_field_init(struct codec_field *ret, const struct dbc *db, const struc
 	ret->bit = (uint8_t)bit;
 	ret->step = (int8_t)step;
 	int_range(sig, &ret->range);
+	word_place(ret, sig);
 }
 
 int codec_field_get(const struct codec_field *fl, const uint8_t *data, size_t len, uint64_t *ret_bits)
@@ -442,5 +484,90 @@ int codec_field_encode(const struct codec_field *fl, double physical, uint8_t *d
 	if (fl->need > len)
 		return -EMSGSIZE;
 	put_runs(data, fl->byte, fl->step, fl->bit, fl->sig->length, bits);
+	return r;
+}
+
+uint64_t codec_word_load(const uint8_t *data, size_t len)
+{
+	uint64_t w = 0;
+
+	for (size_t k = 0; k < len && k < 8u; k++)
+		w |= (uint64_t)data[k] << (8u * k);
+	return w;
+}
+
+void codec_word_store(uint64_t word, uint8_t *data, size_t len)
+{
+	if (len >= 8u) { /* the common frame: one store where the target allows it */
+		for (unsigned k = 0; k < 8u; k++)
+			data[k] = (uint8_t)(word >> (8u * k));
+		return;
+	}
+	for (size_t k = 0; k < len; k++)
+		data[k] = (uint8_t)(word >> (8u * k));
+}
+
+/* nearbyint(x) without the library call, where no excess precision can
+ * spoil it: below 2^52, adding 2^52 with x's sign leaves no fraction bits,
+ * so the sum is x rounded to an integer in the current rounding mode (to
+ * even by default, as nearbyint), and taking 2^52 away again is exact; at
+ * 2^52 and above (and +-inf) x is an integer already. Only a zero's sign
+ * can differ (-0.3 gives +0), which no integer conversion sees. */
+static inline double round_to_integer(double x)
+{
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+	if (fabs(x) < 0x1p52) {
+		double c = copysign(0x1p52, x);
+		return (x + c) - c;
+	}
+	return x;
+#else
+	return nearbyint(x);
+#endif
+}
+
+/* int_to_bits with round_to_integer, and the conversion through int64_t
+ * (one instruction) wherever the range allows it. */
+static inline int int_to_bits_fast(const struct codec_int_range *r, double raw, uint64_t *ret_bits)
+{
+	if (isnan(raw))
+		return -EDOM;
+	raw = round_to_integer(raw);
+	if (raw < r->lo) {
+		*ret_bits = r->bits_lo;
+		return CODEC_SATURATED;
+	}
+	if (raw >= r->hi_excl) {
+		*ret_bits = r->bits_hi;
+		return CODEC_SATURATED;
+	}
+	if (r->hi_excl <= 0x1p63) /* every signed field, unsigned ones up to 63 bits */
+		*ret_bits = (uint64_t)(int64_t)raw & r->mask;
+	else
+		*ret_bits = (uint64_t)raw;
+	return 0;
+}
+
+int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word)
+{
+	const struct dbc_signal *sig = fl->sig;
+	uint64_t bits, placed;
+	int r;
+
+	if (!fl->word)
+		return -EINVAL;
+	if (sig->factor == 0.0)
+		return -EDOM;
+	double raw = (physical - sig->offset) / sig->factor;
+	if (sig->value_type == DBC_VALUE_INTEGER)
+		r = int_to_bits_fast(&fl->range, raw, &bits);
+	else
+		r = float_to_bits(sig, raw, &bits);
+	if (r < 0)
+		return r;
+	placed = (bits & fl->range.mask) << fl->word_shift;
+	if (fl->word_swap)
+		placed = swap_bytes(placed);
+	*word = (*word & ~fl->word_mask) | placed;
 	return r;
 }

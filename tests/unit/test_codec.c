@@ -1,5 +1,6 @@
 /* Codec tests: random round trips against an independent bit walk (seed printed),
- * rounding, saturation and frame-length refusals. */
+ * rounding, saturation and frame-length refusals; the word encoder against
+ * the general one on every signal of gripd.dbc and the VW MQB DBC. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -498,7 +499,244 @@ static void test_field_matches_codec(void **state)
 	print_message("%u signals compared\n", compared);
 }
 
-int main(void)
+/* ---- codec_field_encode_word against codec_field_encode, the general
+ * encoder it stands in for on the service's hot path: from the same random
+ * frame, the same return and the same bytes. */
+
+static const char *shared_dir; /* argv[1]: the folder with data/vw_mqb/ */
+static unsigned word_compared;
+
+static void word_compare(const struct codec_field *fl, double phys)
+{
+	uint8_t a[8], b[8];
+	size_t len = fl->msg_len;
+	uint64_t w;
+	int ra, rb;
+
+	for (size_t i = 0; i < 8; i++)
+		a[i] = b[i] = (uint8_t)next();
+	w = codec_word_load(b, len);
+	ra = codec_field_encode(fl, phys, a, len);
+	rb = codec_field_encode_word(fl, phys, &w);
+	codec_word_store(w, b, len);
+	if (ra != rb || memcmp(a, b, len) != 0)
+		fail_msg("signal %s (start %u length %u %s %s factor %.17g offset %.17g): phys %a (%.17g): "
+			 "general %d %02x%02x%02x%02x%02x%02x%02x%02x, word %d %02x%02x%02x%02x%02x%02x%02x%02x",
+			 fl->sig->name[0] ? fl->sig->name : "(geometry)", (unsigned)fl->sig->start_bit,
+			 (unsigned)fl->sig->length, fl->sig->byte_order == DBC_INTEL ? "Intel" : "Motorola",
+			 fl->sig->is_signed ? "signed" : "unsigned", fl->sig->factor, fl->sig->offset, phys, phys,
+			 ra, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], rb, b[0], b[1], b[2], b[3], b[4],
+			 b[5], b[6], b[7]);
+	word_compared++;
+}
+
+/* A raw value as the physical value that divides back to it (or next to
+ * it: the division need not be exact), and its two neighbours. */
+static void word_compare_raw(const struct codec_field *fl, double raw)
+{
+	const struct dbc_signal *sig = fl->sig;
+	double phys = raw * sig->factor + sig->offset;
+
+	word_compare(fl, phys);
+	word_compare(fl, nextafter(phys, INFINITY));
+	word_compare(fl, nextafter(phys, -INFINITY));
+}
+
+/* Every value an encoder can get wrong, then random ones. */
+static void word_compare_signal(const struct codec_field *fl, unsigned n_random)
+{
+	static const double phys_edges[] = {
+		NAN, -NAN, INFINITY, -INFINITY, DBL_MAX, -DBL_MAX, 1e300, -1e300, 1e30, -1e30,
+		(double)FLT_MAX, -(double)FLT_MAX, 0x1.fffffep127 * 1.5, 0.0, -0.0, DBL_MIN, -DBL_MIN,
+		5e-324, -5e-324, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994,
+		-0.49999999999999994, 1.0, -1.0, 0x1p52, -0x1p52, 0x1p52 + 1.0, 0x1p53, -0x1p53,
+		0x1p53 + 2.0, 0x1p62, 0x1p63, -0x1p63, 0x1p64, -0x1p64, 4503599627370495.5,
+		-4503599627370495.5,
+	};
+	const struct dbc_signal *sig = fl->sig;
+	unsigned n = sig->length;
+	double top = n >= 64u ? 0x1p64 : (double)(UINT64_C(1) << n);
+	double lo = sig->is_signed ? -top / 2.0 : 0.0, hi = sig->is_signed ? top / 2.0 : top;
+	size_t i;
+
+	for (i = 0; i < sizeof(phys_edges) / sizeof(phys_edges[0]); i++) {
+		word_compare(fl, phys_edges[i]);
+		word_compare(fl, phys_edges[i] * sig->factor + sig->offset);
+	}
+	/* the ends of the raw range, and half a step either side of each;
+	 * negative raw values for an unsigned field */
+	static const double near[] = {-2.0, -1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 1.5, 2.0};
+	for (i = 0; i < sizeof(near) / sizeof(near[0]); i++) {
+		word_compare_raw(fl, lo + near[i]);
+		word_compare_raw(fl, hi - 1.0 + near[i]);
+		word_compare_raw(fl, near[i]);
+	}
+	for (unsigned k = 0; k < n_random; k++) {
+		double raw;
+
+		switch (below(4)) {
+		case 0: /* exactly half a raw step */
+			raw = (double)(int64_t)(next() & field_mask(n < 52u ? n : 52u)) + 0.5;
+			if (sig->is_signed)
+				raw -= hi;
+			break;
+		case 1: /* anywhere in the range and a little past it */
+			raw = lo + (hi - lo) * ((double)(next() >> 11) * 0x1p-53 * 1.2 - 0.1);
+			break;
+		case 2: /* a field's bits */
+			raw = codec_raw_value(sig, next() & field_mask(n));
+			break;
+		default: /* any double at all */
+		{
+			uint64_t b = next();
+			memcpy(&raw, &b, sizeof(raw));
+			break;
+		}
+		}
+		word_compare_raw(fl, raw);
+	}
+}
+
+/* Every signal of a DBC in a message that fits a word. */
+static unsigned word_compare_dbc(const char *path, unsigned n_random)
+{
+	struct diag derr;
+	unsigned fields = 0;
+
+	if (dbc_parse_file(&db, path, &derr) < 0) {
+		char msg[512];
+		diag_format(&derr, msg, sizeof(msg));
+		fail_msg("%s", msg);
+	}
+	for (uint32_t i = 0; i < db.n_signals; i++) {
+		struct codec_field fl;
+
+		codec_field_init(&fl, &db, &db.signals[i]);
+		if (!fl.word)
+			continue;
+		word_compare_signal(&fl, n_random);
+		fields++;
+	}
+	return fields;
+}
+
+static void dbc_path(char *path, size_t size, const char *rel)
+{
+	const char *here = __FILE__; /* .../tests/unit/test_codec.c */
+	const char *cut = strstr(here, "tests/unit/test_codec.c");
+
+	assert_non_null(cut);
+	snprintf(path, size, "%.*s%s", (int)(cut - here), here, rel);
+}
+
+static void test_word_gripd_dbc(void **state)
+{
+	char path[1024];
+	unsigned fields;
+
+	(void)state;
+	word_compared = 0;
+	dbc_path(path, sizeof(path), "dbc/gripd.dbc");
+	fields = word_compare_dbc(path, 2000);
+	assert_int_equal(fields, db.n_signals); /* every message of 8 bytes */
+	print_message("gripd.dbc: %u signals, %u values compared\n", fields, word_compared);
+}
+
+static void test_word_vw_mqb_dbc(void **state)
+{
+	char path[1024];
+	unsigned fields, motorola = 0, is_signed = 0;
+
+	(void)state;
+	if (!shared_dir)
+		skip();
+	word_compared = 0;
+	snprintf(path, sizeof(path), "%s/data/vw_mqb/vw_mqb.dbc", shared_dir);
+	fields = word_compare_dbc(path, 200);
+	for (uint32_t i = 0; i < db.n_signals; i++) {
+		motorola += db.signals[i].byte_order == DBC_MOTOROLA;
+		is_signed += db.signals[i].is_signed;
+	}
+	assert_true(fields > 0);
+	print_message("vw_mqb.dbc: %u of %u signals fit a word (%u Motorola, %u signed), %u values compared\n",
+		      fields, (unsigned)db.n_signals, motorola, is_signed, word_compared);
+}
+
+/* Every geometry of messages of 1..8 bytes (start bit, length, byte order),
+ * signed and unsigned, the float types, random scales: both byte orders
+ * and every width whatever the DBCs hold. */
+static void test_word_every_geometry(void **state)
+{
+	static const double factors[] = {1.0, 0.1, 5.0, -0.5, 0.03589, 0.01, 0x1p-4, 1e-9};
+	unsigned fields = 0;
+
+	(void)state;
+	word_compared = 0;
+	memset(&db, 0, sizeof(db));
+	db.n_messages = 1;
+	db.n_signals = 1;
+	for (unsigned len = 1; len <= 8u; len++)
+		for (unsigned order = 0; order < 2; order++)
+			for (unsigned start = 0; start < 8u * len; start++)
+				for (unsigned n = 1; n <= 64u; n++)
+				for (unsigned sign = 0; sign < 2; sign++) {
+					struct dbc_signal *s = &db.signals[0];
+					struct codec_field fl;
+
+					memset(s, 0, sizeof(*s));
+					s->byte_order = (uint8_t)(order ? DBC_MOTOROLA : DBC_INTEL);
+					s->start_bit = (uint16_t)start;
+					s->length = (uint8_t)n;
+					s->is_signed = sign != 0;
+					s->mux_parent = -1;
+					s->factor = factors[below(8)];
+					s->offset = below(2) ? 0.0 : -18.375 * s->factor;
+					s->value_type = DBC_VALUE_INTEGER;
+					if (n == 32 && below(2))
+						s->value_type = DBC_VALUE_FLOAT32;
+					if (n == 64 && below(2))
+						s->value_type = DBC_VALUE_FLOAT64;
+					if (n < 32 && below(16) == 0) /* hand-made: the parser refuses it */
+						s->value_type = DBC_VALUE_FLOAT32;
+					db.messages[0].length = (uint8_t)len;
+					codec_field_init(&fl, &db, s);
+					if (!fl.word) /* the signal runs past the message */
+						continue;
+					/* more for the widest: the conversions differ past 2^53 and 2^63 */
+					word_compare_signal(&fl, n > 52u ? 100u : 4u);
+					fields++;
+				}
+	assert_true(fields > 10000);
+	print_message("%u geometries, %u values compared\n", fields, word_compared);
+}
+
+/* A field of a longer message has no word; the word encoder refuses it. */
+static void test_word_refused(void **state)
+{
+	struct codec_field fl;
+	uint64_t w = 0x1122334455667788u;
+
+	(void)state;
+	memset(&db, 0, sizeof(db));
+	db.n_messages = 1;
+	db.n_signals = 1;
+	db.signals[0].length = 8;
+	db.signals[0].byte_order = DBC_INTEL;
+	db.signals[0].factor = 1.0;
+	db.signals[0].mux_parent = -1;
+	db.messages[0].length = 12;
+	codec_field_init(&fl, &db, &db.signals[0]);
+	assert_false(fl.word);
+	assert_int_equal(codec_field_encode_word(&fl, 1.0, &w), -EINVAL);
+	assert_true(w == 0x1122334455667788u);
+	db.messages[0].length = 8;
+	codec_field_init(&fl, &db, &db.signals[0]);
+	assert_true(fl.word);
+	assert_int_equal(codec_field_encode_word(&fl, 1.0, &w), 0);
+	assert_true(w == 0x1122334455667701u);
+}
+
+int main(int argc, char **argv)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_bits_round_trip),
@@ -509,6 +747,13 @@ int main(void)
 		cmocka_unit_test(test_saturation),
 		cmocka_unit_test(test_message_round_trip),
 		cmocka_unit_test(test_field_matches_codec),
+		cmocka_unit_test(test_word_refused),
+		cmocka_unit_test(test_word_every_geometry),
+		cmocka_unit_test(test_word_gripd_dbc),
+		cmocka_unit_test(test_word_vw_mqb_dbc),
 	};
+
+	if (argc > 1)
+		shared_dir = argv[1];
 	return cmocka_run_group_tests(tests, setup_seed, NULL);
 }

@@ -97,6 +97,14 @@ struct codec_field {
 	uint8_t bit;
 	int8_t step;      /* the byte of the next run of bits: +1 Intel, -1 Motorola */
 	struct codec_int_range range; /* integer signals */
+	/* The message as one 64-bit word (codec_field_encode_word): frame byte
+	 * k is bits 8k..8k+7 of the word. An Intel field is the value shifted
+	 * up by word_shift; a Motorola one runs the other way through the
+	 * bytes, so it is the value shifted up in the byte-swapped word. */
+	bool word;          /* the message (and so the signal) fits: msg_len <= 8 */
+	bool word_swap;     /* Motorola */
+	uint8_t word_shift;
+	uint64_t word_mask; /* the field's bits in the word */
 };
 
 /* sig must be one of db's signals. */
@@ -107,5 +115,17 @@ int codec_field_get(const struct codec_field *fl, const uint8_t *data, size_t le
 
 /* As codec_encode(fl->db, fl->sig, ...). */
 int codec_field_encode(const struct codec_field *fl, double physical, uint8_t *data, size_t len);
+
+/* The frame of a message of up to 8 bytes as one word and back: byte k is
+ * bits 8k..8k+7; bytes from len on read as 0 and are not written. */
+uint64_t codec_word_load(const uint8_t *data, size_t len);
+void codec_word_store(uint64_t word, uint8_t *data, size_t len);
+
+/* As codec_field_encode(fl, physical, data, fl->msg_len) on the frame
+ * *word holds (the same returns, and the same bits of the frame), for a
+ * field with fl->word set: the service encodes every signal of a message
+ * into one word and stores its bytes once. The general encoder stays the
+ * reference (test_codec compares the two). -EINVAL without fl->word. */
+int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word);
 
 #endif

@@ -5,7 +5,7 @@ if(NOT EXISTS ${GRIPD_SHARED_DIR}/data/README.md)
   return()
 endif()
 
-foreach(t test_candump test_e2e)
+foreach(t test_candump test_e2e test_codec)
   if(TARGET ${t})
     add_test(NAME ${t}_realdata COMMAND ${t} ${GRIPD_SHARED_DIR})
     set_tests_properties(${t}_realdata PROPERTIES LABELS data TIMEOUT 120)
