@@ -416,6 +416,16 @@ static void word_place(struct codec_field *ret, const struct dbc_signal *sig)
 	ret->word_swap = false;
 	ret->word_shift = 0;
 	ret->word_mask = 0;
+	ret->offset = sig->offset;
+	ret->factor = sig->factor;
+	if (sig->factor == 0.0)
+		ret->word_kind = CODEC_WORD_REFUSED;
+	else if (sig->value_type != DBC_VALUE_INTEGER)
+		ret->word_kind = CODEC_WORD_FLOAT;
+	else if (sig->length <= 50u)
+		ret->word_kind = CODEC_WORD_INT_50;
+	else
+		ret->word_kind = CODEC_WORD_INT;
 	if (!ret->word)
 		return;
 	if (sig->byte_order == DBC_INTEL) {
@@ -548,21 +558,50 @@ static inline int int_to_bits_fast(const struct codec_int_range *r, double raw, 
 	return 0;
 }
 
+/* int_to_bits for a field of up to 50 bits, whose range lies within
+ * +-2^49 (signed) or [0, 2^50): below 2^51 in magnitude, adding 1.5 * 2^52
+ * puts the sum in [2^52, 2^53), where the doubles are the integers, so the
+ * sum less 1.5 * 2^52 is the raw value rounded in the current rounding
+ * mode (nearbyint) whatever its sign; from 2^51 on the result still lies
+ * beyond the same end of the range as the value (the operations are
+ * monotonic), which is all saturation looks at; NaN fails both tests. */
+static inline int int50_to_bits(const struct codec_int_range *r, double raw, uint64_t *ret_bits)
+{
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+	double x = (raw + 0x1.8p52) - 0x1.8p52;
+
+	if (!(x >= r->lo)) {
+		if (isnan(raw))
+			return -EDOM;
+		*ret_bits = r->bits_lo;
+		return CODEC_SATURATED;
+	}
+	if (x >= r->hi_excl) {
+		*ret_bits = r->bits_hi;
+		return CODEC_SATURATED;
+	}
+	*ret_bits = (uint64_t)(int64_t)x & r->mask;
+	return 0;
+#else
+	return int_to_bits_fast(r, raw, ret_bits);
+#endif
+}
+
 int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word)
 {
-	const struct dbc_signal *sig = fl->sig;
 	uint64_t bits, placed;
+	double raw;
 	int r;
 
 	if (!fl->word)
 		return -EINVAL;
-	if (sig->factor == 0.0)
-		return -EDOM;
-	double raw = (physical - sig->offset) / sig->factor;
-	if (sig->value_type == DBC_VALUE_INTEGER)
-		r = int_to_bits_fast(&fl->range, raw, &bits);
-	else
-		r = float_to_bits(sig, raw, &bits);
+	raw = (physical - fl->offset) / fl->factor;
+	switch (fl->word_kind) {
+	case CODEC_WORD_INT_50: r = int50_to_bits(&fl->range, raw, &bits); break;
+	case CODEC_WORD_INT: r = int_to_bits_fast(&fl->range, raw, &bits); break;
+	case CODEC_WORD_FLOAT: r = float_to_bits(fl->sig, raw, &bits); break;
+	default: return -EDOM; /* CODEC_WORD_REFUSED */
+	}
 	if (r < 0)
 		return r;
 	placed = (bits & fl->range.mask) << fl->word_shift;

@@ -667,7 +667,7 @@ static void test_word_vw_mqb_dbc(void **state)
  * and every width whatever the DBCs hold. */
 static void test_word_every_geometry(void **state)
 {
-	static const double factors[] = {1.0, 0.1, 5.0, -0.5, 0.03589, 0.01, 0x1p-4, 1e-9};
+	static const double factors[] = {1.0, 0.1, 5.0, -0.5, 0.03589, 0.01, 0x1p-4, 1e-9, 0.0};
 	unsigned fields = 0;
 
 	(void)state;
@@ -689,7 +689,7 @@ static void test_word_every_geometry(void **state)
 					s->length = (uint8_t)n;
 					s->is_signed = sign != 0;
 					s->mux_parent = -1;
-					s->factor = factors[below(8)];
+					s->factor = factors[below(9)];
 					s->offset = below(2) ? 0.0 : -18.375 * s->factor;
 					s->value_type = DBC_VALUE_INTEGER;
 					if (n == 32 && below(2))

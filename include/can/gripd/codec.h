@@ -104,7 +104,21 @@ struct codec_field {
 	bool word;          /* the message (and so the signal) fits: msg_len <= 8 */
 	bool word_swap;     /* Motorola */
 	uint8_t word_shift;
+	uint8_t word_kind;  /* enum codec_word_kind: how the value becomes bits */
 	uint64_t word_mask; /* the field's bits in the word */
+	double offset, factor; /* the signal's, beside the rest */
+};
+
+/* How codec_field_encode_word turns a value into bits, chosen once. */
+enum codec_word_kind {
+	CODEC_WORD_REFUSED,  /* a zero factor: -EDOM */
+	CODEC_WORD_INT_50,   /* an integer field of up to 50 bits: raw values
+			      * that matter lie within +-2^50, rounded with one
+			      * add and subtract (codec.c) */
+	CODEC_WORD_INT,      /* a wider integer field */
+	CODEC_WORD_FLOAT,    /* float32 / float64 */
+	CODEC_WORD_X_MAX,
+	CODEC_WORD_INVALID = -1
 };
 
 /* sig must be one of db's signals. */
