@@ -255,14 +255,15 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 		o->e2e = co->e2e;
 		o->data_id = co->data_id_set ? co->data_id : (uint8_t)(dm->id & 0xFFu);
 		if (o->e2e == E2E_PROFILE_2) {
-			struct e2e_p2_config p;
+			struct e2e_p2_config *p = &o->p2;
 
-			e2e_p2_config_single(&p, o->data_id, o->length);
-			if (e2e_p2_validate(&p) < 0)
+			e2e_p2_config_single(p, o->data_id, o->length);
+			if (e2e_p2_validate(p) < 0)
 				return config_error_at(c, &co->where, err,
 						       "profile 2 does not fit message %s (%u bytes)",
 						       co->name, (unsigned)dm->length);
 		}
+		o->word = true;
 		for (e = 0; e < CONFIG_EST_X_MAX; e++) {
 			const struct dbc_signal *sig;
 			enum config_quantity q = config_estimate_quantity((enum config_estimate)e);
@@ -295,6 +296,7 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 			}
 			o->sig[e] = sig;
 			codec_field_init(&o->field[e], db, sig);
+			o->word = o->word && o->field[e].word;
 			o->carried[o->n_carried++] = (uint8_t)e;
 		}
 	}
@@ -521,12 +523,18 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 		f->id = o->id;
 		f->flags = (uint8_t)((o->extended ? CANFRAME_EXTENDED : 0u) | (o->fd ? CANFRAME_FD : 0u));
 		f->len = o->length;
+		/* a frame of up to 8 bytes: every signal into one word, its
+		 * bytes stored once (the same bytes, codec.h) */
+		uint64_t word = 0;
 		for (c = 0; c < o->n_carried; c++) {
 			int e = o->carried[c], k;
 			double phys;
 
 			phys = (estimate_si(est, &ret->learned, status, e) - o->si_offset[e]) / o->si_scale[e];
-			k = codec_field_encode(&o->field[e], phys, f->data, f->len);
+			if (o->word)
+				k = codec_field_encode_word(&o->field[e], phys, &word);
+			else
+				k = codec_field_encode(&o->field[e], phys, f->data, f->len);
 			if (k == CODEC_SATURATED) {
 				s->n.encode_saturated++;
 				if (o->saturated[e]++ == 0)
@@ -534,11 +542,10 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 			} else if (k < 0)
 				s->n.encode_failed++;
 		}
+		if (o->word)
+			codec_word_store(word, f->data, f->len);
 		if (o->e2e == E2E_PROFILE_2) {
-			struct e2e_p2_config p;
-
-			e2e_p2_config_single(&p, o->data_id, o->length);
-			e2e_p2_protect(&p, f->data, f->len, o->counter);
+			e2e_p2_protect(&o->p2, f->data, f->len, o->counter);
 			o->counter = (uint8_t)((o->counter + 1u) & 0x0Fu);
 		}
 		ret->n++;

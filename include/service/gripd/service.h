@@ -10,6 +10,7 @@
 #include "gripd/codec.h"
 #include "gripd/config.h"
 #include "gripd/consist.h"
+#include "gripd/e2e.h"
 #include "gripd/sensor.h"
 #include "gripd/observer.h"
 #include "gripd/plaus.h"
@@ -155,6 +156,9 @@ struct service_output {
 	struct codec_field field[CONFIG_EST_X_MAX];   /* where sig[e] goes in the frame */
 	int n_carried;
 	uint8_t carried[CONFIG_EST_X_MAX];         /* the estimates with a signal, in order */
+	bool word;                                /* every field has codec_field.word: the
+						   * frame is encoded as one word */
+	struct e2e_p2_config p2;                  /* e2e == E2E_PROFILE_2: its configuration */
 	double si_scale[CONFIG_EST_X_MAX];        /* SI = physical * si_scale + si_offset */
 	double si_offset[CONFIG_EST_X_MAX];
 	uint32_t saturated[CONFIG_EST_X_MAX];     /* values clamped to each signal's field */
