@@ -587,21 +587,23 @@ static inline int int50_to_bits(const struct codec_int_range *r, double raw, uin
 #endif
 }
 
-int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word)
+/* codec_field_encode_word's work on a word held by value (in a register
+ * across a message's fields). */
+static inline int encode_word(const struct codec_field *fl, double physical, uint64_t *word)
 {
 	uint64_t bits, placed;
 	double raw;
 	int r;
 
-	if (!fl->word)
-		return -EINVAL;
 	raw = (physical - fl->offset) / fl->factor;
-	switch (fl->word_kind) {
-	case CODEC_WORD_INT_50: r = int50_to_bits(&fl->range, raw, &bits); break;
-	case CODEC_WORD_INT: r = int_to_bits_fast(&fl->range, raw, &bits); break;
-	case CODEC_WORD_FLOAT: r = float_to_bits(fl->sig, raw, &bits); break;
-	default: return -EDOM; /* CODEC_WORD_REFUSED */
-	}
+	if (fl->word_kind == CODEC_WORD_INT_50) /* nearly every field: the test first */
+		r = int50_to_bits(&fl->range, raw, &bits);
+	else if (fl->word_kind == CODEC_WORD_INT)
+		r = int_to_bits_fast(&fl->range, raw, &bits);
+	else if (fl->word_kind == CODEC_WORD_FLOAT)
+		r = float_to_bits(fl->sig, raw, &bits);
+	else
+		return -EDOM; /* CODEC_WORD_REFUSED */
 	if (r < 0)
 		return r;
 	placed = (bits & fl->range.mask) << fl->word_shift;
@@ -609,4 +611,36 @@ int codec_field_encode_word(const struct codec_field *fl, double physical, uint6
 		placed = swap_bytes(placed);
 	*word = (*word & ~fl->word_mask) | placed;
 	return r;
+}
+
+int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word)
+{
+	if (!fl->word)
+		return -EINVAL;
+	return encode_word(fl, physical, word);
+}
+
+int codec_fields_encode_word(const struct codec_field *fields, const double *physical, unsigned n,
+			     uint64_t *word, uint64_t *ret_saturated, uint64_t *ret_failed)
+{
+	uint64_t w = *word, sat = 0, failed = 0;
+	unsigned i;
+
+	if (n > 64u)
+		return -EINVAL;
+	for (i = 0; i < n; i++)
+		if (!fields[i].word)
+			return -EINVAL;
+	for (i = 0; i < n; i++) {
+		int r = encode_word(&fields[i], physical[i], &w);
+
+		if (r == CODEC_SATURATED)
+			sat |= UINT64_C(1) << i;
+		else if (r < 0)
+			failed |= UINT64_C(1) << i;
+	}
+	*word = w;
+	*ret_saturated = sat;
+	*ret_failed = failed;
+	return 0;
 }

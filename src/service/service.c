@@ -295,8 +295,8 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 						       config_estimate_name((enum config_estimate)e));
 			}
 			o->sig[e] = sig;
-			codec_field_init(&o->field[e], db, sig);
-			o->word = o->word && o->field[e].word;
+			codec_field_init(&o->field[o->n_carried], db, sig);
+			o->word = o->word && o->field[o->n_carried].word;
 			o->carried[o->n_carried++] = (uint8_t)e;
 		}
 	}
@@ -461,47 +461,74 @@ static struct health assess(const struct service *s, int64_t t_us)
 	return h;
 }
 
-static double estimate_si(const struct observer_output *est, const struct observer_learned *l,
-			  uint32_t status, int e)
+/* Every estimate in SI units (status bits 0 or 1), once per set: the
+ * frames carry some of them several times. */
+_Static_assert(CONFIG_EST_X_MAX == CONFIG_EST_INCONSISTENT + 1, "estimates_si sets every estimate");
+static void estimates_si(const struct observer_output *est, const struct observer_learned *l,
+			 uint32_t status, double *ret)
 {
-	switch (e) {
-	case CONFIG_EST_BETA: return (double)est->beta_rad;
-	case CONFIG_EST_BETA_SD: return (double)est->beta_sd_rad;
-	case CONFIG_EST_MU: return (double)est->mu;
-	case CONFIG_EST_MU_SD: return (double)est->mu_sd;
-	case CONFIG_EST_NIS: return (double)est->nis;
-	case CONFIG_EST_FY_FL: return (double)est->fy_n[VEHICLE_WHEEL_FL];
-	case CONFIG_EST_FY_FR: return (double)est->fy_n[VEHICLE_WHEEL_FR];
-	case CONFIG_EST_FY_RL: return (double)est->fy_n[VEHICLE_WHEEL_RL];
-	case CONFIG_EST_FY_RR: return (double)est->fy_n[VEHICLE_WHEEL_RR];
-	case CONFIG_EST_FY_SD_FL: return (double)est->fy_sd_n[VEHICLE_WHEEL_FL];
-	case CONFIG_EST_FY_SD_FR: return (double)est->fy_sd_n[VEHICLE_WHEEL_FR];
-	case CONFIG_EST_FY_SD_RL: return (double)est->fy_sd_n[VEHICLE_WHEEL_RL];
-	case CONFIG_EST_FY_SD_RR: return (double)est->fy_sd_n[VEHICLE_WHEEL_RR];
-	case CONFIG_EST_VG: return (double)est->vg_mps;
-	case CONFIG_EST_YAW_RATE: return (double)est->yaw_rate_rps;
-	case CONFIG_EST_MU_USED: return (double)est->mu_used;
-	case CONFIG_EST_C_FRONT: return (double)est->c_front;
-	case CONFIG_EST_C_FRONT_SD: return (double)est->c_front_sd;
-	case CONFIG_EST_C_REAR: return (double)est->c_rear;
-	case CONFIG_EST_C_REAR_SD: return (double)est->c_rear_sd;
-	case CONFIG_EST_YAW_RATE_ZERO: return (double)l->value[OBS_LEARN_YAW_ZERO];
-	case CONFIG_EST_STEER_ZERO: return (double)l->value[OBS_LEARN_STEER_ZERO];
-	case CONFIG_EST_AY_ZERO: return (double)l->value[OBS_LEARN_AY_ZERO];
-	case CONFIG_EST_AY_GAIN: return (double)l->value[OBS_LEARN_AY_GAIN];
-	case CONFIG_EST_VALID: return (status & SERVICE_STATUS_VALID) ? 1.0 : 0.0;
-	case CONFIG_EST_MU_OBSERVABLE: return (status & SERVICE_STATUS_MU_OBSERVABLE) ? 1.0 : 0.0;
-	case CONFIG_EST_INPUT_DEGRADED: return (status & SERVICE_STATUS_INPUT_DEGRADED) ? 1.0 : 0.0;
-	case CONFIG_EST_FILTER_RESET: return (status & SERVICE_STATUS_FILTER_RESET) ? 1.0 : 0.0;
-	case CONFIG_EST_MU_GATED: return (status & SERVICE_STATUS_MU_GATED) ? 1.0 : 0.0;
-	case CONFIG_EST_LEARNING: return (status & SERVICE_STATUS_LEARNING) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_YAW_WHEELS: return (status & SERVICE_STATUS_IMPL_YAW_WHEELS) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_YAW_AY: return (status & SERVICE_STATUS_IMPL_YAW_AY) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_WHEELS: return (status & SERVICE_STATUS_IMPL_WHEELS) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_STEER: return (status & SERVICE_STATUS_IMPL_STEER) ? 1.0 : 0.0;
-	case CONFIG_EST_OUT_OF_BOUNDS: return (status & SERVICE_STATUS_OUT_OF_BOUNDS) ? 1.0 : 0.0;
-	case CONFIG_EST_INCONSISTENT: return (status & SERVICE_STATUS_INCONSISTENT) ? 1.0 : 0.0;
-	default: return 0.0;
+	static const uint32_t bit[CONFIG_EST_X_MAX - CONFIG_EST_VALID] = {
+		[CONFIG_EST_VALID - CONFIG_EST_VALID] = SERVICE_STATUS_VALID,
+		[CONFIG_EST_MU_OBSERVABLE - CONFIG_EST_VALID] = SERVICE_STATUS_MU_OBSERVABLE,
+		[CONFIG_EST_INPUT_DEGRADED - CONFIG_EST_VALID] = SERVICE_STATUS_INPUT_DEGRADED,
+		[CONFIG_EST_FILTER_RESET - CONFIG_EST_VALID] = SERVICE_STATUS_FILTER_RESET,
+		[CONFIG_EST_MU_GATED - CONFIG_EST_VALID] = SERVICE_STATUS_MU_GATED,
+		[CONFIG_EST_LEARNING - CONFIG_EST_VALID] = SERVICE_STATUS_LEARNING,
+		[CONFIG_EST_IMPL_YAW_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_WHEELS,
+		[CONFIG_EST_IMPL_YAW_AY - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_AY,
+		[CONFIG_EST_IMPL_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_WHEELS,
+		[CONFIG_EST_IMPL_STEER - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_STEER,
+		[CONFIG_EST_OUT_OF_BOUNDS - CONFIG_EST_VALID] = SERVICE_STATUS_OUT_OF_BOUNDS,
+		[CONFIG_EST_INCONSISTENT - CONFIG_EST_VALID] = SERVICE_STATUS_INCONSISTENT,
+	};
+	int e;
+
+	ret[CONFIG_EST_BETA] = (double)est->beta_rad;
+	ret[CONFIG_EST_BETA_SD] = (double)est->beta_sd_rad;
+	ret[CONFIG_EST_MU] = (double)est->mu;
+	ret[CONFIG_EST_MU_SD] = (double)est->mu_sd;
+	ret[CONFIG_EST_NIS] = (double)est->nis;
+	ret[CONFIG_EST_FY_FL] = (double)est->fy_n[VEHICLE_WHEEL_FL];
+	ret[CONFIG_EST_FY_FR] = (double)est->fy_n[VEHICLE_WHEEL_FR];
+	ret[CONFIG_EST_FY_RL] = (double)est->fy_n[VEHICLE_WHEEL_RL];
+	ret[CONFIG_EST_FY_RR] = (double)est->fy_n[VEHICLE_WHEEL_RR];
+	ret[CONFIG_EST_FY_SD_FL] = (double)est->fy_sd_n[VEHICLE_WHEEL_FL];
+	ret[CONFIG_EST_FY_SD_FR] = (double)est->fy_sd_n[VEHICLE_WHEEL_FR];
+	ret[CONFIG_EST_FY_SD_RL] = (double)est->fy_sd_n[VEHICLE_WHEEL_RL];
+	ret[CONFIG_EST_FY_SD_RR] = (double)est->fy_sd_n[VEHICLE_WHEEL_RR];
+	ret[CONFIG_EST_VG] = (double)est->vg_mps;
+	ret[CONFIG_EST_YAW_RATE] = (double)est->yaw_rate_rps;
+	ret[CONFIG_EST_MU_USED] = (double)est->mu_used;
+	ret[CONFIG_EST_C_FRONT] = (double)est->c_front;
+	ret[CONFIG_EST_C_FRONT_SD] = (double)est->c_front_sd;
+	ret[CONFIG_EST_C_REAR] = (double)est->c_rear;
+	ret[CONFIG_EST_C_REAR_SD] = (double)est->c_rear_sd;
+	ret[CONFIG_EST_YAW_RATE_ZERO] = (double)l->value[OBS_LEARN_YAW_ZERO];
+	ret[CONFIG_EST_STEER_ZERO] = (double)l->value[OBS_LEARN_STEER_ZERO];
+	ret[CONFIG_EST_AY_ZERO] = (double)l->value[OBS_LEARN_AY_ZERO];
+	ret[CONFIG_EST_AY_GAIN] = (double)l->value[OBS_LEARN_AY_GAIN];
+	for (e = CONFIG_EST_VALID; e < CONFIG_EST_X_MAX; e++)
+		ret[e] = (status & bit[e - CONFIG_EST_VALID]) ? 1.0 : 0.0;
+}
+
+/* What encoding frame i (outputs[i]) did: the counters, and the first
+ * clamp of each estimate since service_init. sat / failed: bit c for
+ * carried[c]. */
+static void count_encoded(struct service *s, struct service_output *o, uint64_t sat, uint64_t failed,
+			  uint64_t *ret_first)
+{
+	int c;
+
+	for (c = 0; c < o->n_carried; c++) {
+		int e = o->carried[c];
+
+		if (sat >> c & 1u) {
+			s->n.encode_saturated++;
+			if (o->saturated[e]++ == 0)
+				*ret_first |= UINT64_C(1) << e;
+		} else if (failed >> c & 1u) {
+			s->n.encode_failed++;
+		}
 	}
 }
 
@@ -509,10 +536,13 @@ static double estimate_si(const struct observer_output *est, const struct observ
 static void emit(struct service *s, const struct observer_output *est, uint32_t status,
 		 int64_t t_us, struct service_out *ret)
 {
+	double si[CONFIG_EST_X_MAX], phys[CONFIG_EST_X_MAX];
+	uint64_t sat, failed;
 	int i, c;
 
 	/* The sensor zeros as learned so far (a held frame too: they move slowly). */
 	observer_learned_get(&s->obs, &ret->learned);
+	estimates_si(est, &ret->learned, status, si);
 	for (i = 0; i < s->n_outputs && ret->n < SERVICE_OUT_MAX; i++) {
 		struct service_output *o = &s->outputs[i];
 		struct canframe *f = &ret->frames[ret->n];
@@ -523,27 +553,33 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 		f->id = o->id;
 		f->flags = (uint8_t)((o->extended ? CANFRAME_EXTENDED : 0u) | (o->fd ? CANFRAME_FD : 0u));
 		f->len = o->length;
-		/* a frame of up to 8 bytes: every signal into one word, its
-		 * bytes stored once (the same bytes, codec.h) */
-		uint64_t word = 0;
 		for (c = 0; c < o->n_carried; c++) {
-			int e = o->carried[c], k;
-			double phys;
+			int e = o->carried[c];
 
-			phys = (estimate_si(est, &ret->learned, status, e) - o->si_offset[e]) / o->si_scale[e];
-			if (o->word)
-				k = codec_field_encode_word(&o->field[e], phys, &word);
-			else
-				k = codec_field_encode(&o->field[e], phys, f->data, f->len);
-			if (k == CODEC_SATURATED) {
-				s->n.encode_saturated++;
-				if (o->saturated[e]++ == 0)
-					ret->first_saturated[ret->n] |= UINT64_C(1) << e;
-			} else if (k < 0)
-				s->n.encode_failed++;
+			phys[c] = (si[e] - o->si_offset[e]) / o->si_scale[e];
 		}
-		if (o->word)
+		sat = failed = 0;
+		if (o->word) {
+			/* a frame of up to 8 bytes: every signal into one word, its
+			 * bytes stored once (the same bytes, codec.h) */
+			uint64_t word = 0;
+
+			if (codec_fields_encode_word(o->field, phys, (unsigned)o->n_carried, &word, &sat,
+						     &failed) < 0)
+				failed = ~UINT64_C(0); /* not reached: init checked every field */
 			codec_word_store(word, f->data, f->len);
+		} else {
+			for (c = 0; c < o->n_carried; c++) {
+				int k = codec_field_encode(&o->field[c], phys[c], f->data, f->len);
+
+				if (k == CODEC_SATURATED)
+					sat |= UINT64_C(1) << c;
+				else if (k < 0)
+					failed |= UINT64_C(1) << c;
+			}
+		}
+		if (sat | failed)
+			count_encoded(s, o, sat, failed, &ret->first_saturated[ret->n]);
 		if (o->e2e == E2E_PROFILE_2) {
 			e2e_p2_protect(&o->p2, f->data, f->len, o->counter);
 			o->counter = (uint8_t)((o->counter + 1u) & 0x0Fu);

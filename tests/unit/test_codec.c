@@ -710,6 +710,76 @@ static void test_word_every_geometry(void **state)
 	print_message("%u geometries, %u values compared\n", fields, word_compared);
 }
 
+/* codec_fields_encode_word against codec_field_encode field by field:
+ * random sets of up to 64 fields in one message of 1..8 bytes, overlapping
+ * (a later one's bits over an earlier one's) and not, with edge and random
+ * values; the same bytes, and a mask bit where the general call saturated
+ * or failed. */
+static void test_fields_match_field(void **state)
+{
+	static const double edges[] = {NAN, INFINITY, -INFINITY, 1e300, -1e300, 0.5, -0.5, 2.5, -0.0};
+	static struct dbc_signal sigs[64];
+	struct codec_field fields[64];
+	double phys[64];
+	unsigned sets = 0;
+
+	(void)state;
+	memset(&db, 0, sizeof(db));
+	db.n_messages = 1;
+	for (unsigned round = 0; round < 20000; round++) {
+		unsigned len = 1u + below(8), n = 1u + below(round % 4u == 0 ? 64u : 12u), i;
+		uint8_t a[8], b[8];
+		uint64_t w, sat = 0, failed = 0, want_sat = 0, want_failed = 0;
+
+		db.messages[0].length = (uint8_t)len;
+		for (i = 0; i < n; i++) {
+			struct dbc_signal *s = &sigs[i];
+
+			do {
+				memset(s, 0, sizeof(*s));
+				s->byte_order = (uint8_t)(below(2) ? DBC_MOTOROLA : DBC_INTEL);
+				s->start_bit = (uint16_t)below(8u * len);
+				s->length = (uint8_t)(1u + below(below(4) ? 16u : 64u));
+				s->is_signed = below(2) != 0;
+				s->mux_parent = -1;
+				s->factor = below(8) ? 0.01 * (double)(1u + below(100)) : 0.0;
+				s->offset = below(2) ? 0.0 : -40.0;
+				codec_field_init(&fields[i], &db, s);
+			} while (!fields[i].word);
+			switch (below(4)) {
+			case 0: phys[i] = edges[below(9)]; break;
+			case 1: phys[i] = (double)(below(200)) * 0.5 * s->factor + s->offset; break;
+			default: phys[i] = codec_physical(s, next() & field_mask(s->length)); break;
+			}
+		}
+		for (i = 0; i < 8; i++)
+			a[i] = b[i] = (uint8_t)next();
+		for (i = 0; i < n; i++) {
+			int r = codec_field_encode(&fields[i], phys[i], a, len);
+
+			if (r == CODEC_SATURATED)
+				want_sat |= UINT64_C(1) << i;
+			else if (r < 0)
+				want_failed |= UINT64_C(1) << i;
+		}
+		w = codec_word_load(b, len);
+		assert_int_equal(codec_fields_encode_word(fields, phys, n, &w, &sat, &failed), 0);
+		codec_word_store(w, b, len);
+		assert_memory_equal(a, b, len);
+		assert_true(sat == want_sat);
+		assert_true(failed == want_failed);
+		sets++;
+	}
+	/* refused: too many fields, or one without a word; nothing written */
+	uint64_t w = 7, sat = 1, failed = 1;
+	assert_int_equal(codec_fields_encode_word(fields, phys, 65, &w, &sat, &failed), -EINVAL);
+	db.messages[0].length = 12;
+	codec_field_init(&fields[1], &db, &sigs[1]);
+	assert_int_equal(codec_fields_encode_word(fields, phys, 2, &w, &sat, &failed), -EINVAL);
+	assert_true(w == 7 && sat == 1 && failed == 1);
+	print_message("%u sets compared\n", sets);
+}
+
 /* A field of a longer message has no word; the word encoder refuses it. */
 static void test_word_refused(void **state)
 {
@@ -748,6 +818,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_message_round_trip),
 		cmocka_unit_test(test_field_matches_codec),
 		cmocka_unit_test(test_word_refused),
+		cmocka_unit_test(test_fields_match_field),
 		cmocka_unit_test(test_word_every_geometry),
 		cmocka_unit_test(test_word_gripd_dbc),
 		cmocka_unit_test(test_word_vw_mqb_dbc),

@@ -747,17 +747,20 @@ static void count_first_saturated(const struct service_out *out, int i)
  * frames, DLC, bad CRC, counter jumps, NA codes, gaps), random timer calls:
  * nothing crashes, every output is finite and decodes, VALID only while
  * every required input is younger than its timeout. */
-static void test_random_inputs(void **state)
+static void random_inputs(const struct gripd_config *c, const char *name)
 {
-	struct test_rng rng = { test_seed("test_random_inputs", 20261213u) };
+	struct test_rng rng = { test_seed(name, 20261213u) };
 	struct esp e = { .t_us = 30000000 };
 	struct canframe f;
 	struct service_out out;
+	struct diag err;
 	long n_out = 0, n_valid = 0;
 	int i, j, w;
 
-	(void)state;
-	setup_service();
+	memset(&err, 0, sizeof(err));
+	if (service_init(&svc, c, &db, &db, &err) < 0)
+		fail_msg("service_init: %s", err.msg);
+	memset(first_saturated_seen, 0, sizeof(first_saturated_seen));
 	steady_turn(&e);
 	for (i = 0; i < 20000; i++) {
 		unsigned which = (unsigned)(test_rng_u64(&rng) % 3u);
@@ -845,6 +848,32 @@ static void test_random_inputs(void **state)
 			assert_true(sum == svc.n.encode_saturated);
 		}
 	}
+}
+
+static void test_random_inputs(void **state)
+{
+	(void)state;
+	random_inputs(&cfg, "test_random_inputs");
+}
+
+/* The same with GRIPD_SIDESLIP carrying the NIS (which the random inputs
+ * saturate) but not Beta, BetaSD, Mu and MuSD: its field is then not the
+ * estimate's place in the enum, and the first clamp must still be
+ * reported under the estimate. */
+static void test_random_inputs_nis_first(void **state)
+{
+	static struct gripd_config c;
+	int e;
+
+	(void)state;
+	c = cfg;
+	assert_string_equal(c.outputs[0].name, "GRIPD_SIDESLIP");
+	assert_true(c.outputs[0].signal[CONFIG_EST_NIS][0] != '\0');
+	for (e = CONFIG_EST_BETA; e < CONFIG_EST_NIS; e++)
+		c.outputs[0].signal[e][0] = '\0';
+	random_inputs(&c, "test_random_inputs_nis_first");
+	assert_true(svc.outputs[0].carried[0] == CONFIG_EST_NIS);
+	assert_true(svc.outputs[0].saturated[CONFIG_EST_NIS] > 0);
 }
 
 static void test_init_errors(void **state)
@@ -1003,6 +1032,7 @@ int main(void)
 		cmocka_unit_test(test_bus_off),
 		cmocka_unit_test(test_misc_frames_and_counters),
 		cmocka_unit_test(test_random_inputs),
+		cmocka_unit_test(test_random_inputs_nis_first),
 		cmocka_unit_test(test_init_errors),
 	};
 

@@ -142,4 +142,12 @@ void codec_word_store(uint64_t word, uint8_t *data, size_t len);
  * reference (test_codec compares the two). -EINVAL without fl->word. */
 int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word);
 
+/* codec_field_encode_word on fields[i] with physical[i] for i in 0..n, in
+ * that order (a later field's bits over an earlier one's): the same word,
+ * and bit i of *ret_saturated / *ret_failed set where field i's call
+ * would have returned CODEC_SATURATED / a negative errno. Returns 0, or
+ * -EINVAL (nothing written) for n > 64 or a field without word. */
+int codec_fields_encode_word(const struct codec_field *fields, const double *physical, unsigned n,
+			     uint64_t *word, uint64_t *ret_saturated, uint64_t *ret_failed);
+
 #endif

@@ -153,9 +153,9 @@ struct service_output {
 	uint8_t data_id;
 	uint8_t counter;                          /* alive counter of the next frame, 0..15 */
 	const struct dbc_signal *sig[CONFIG_EST_X_MAX]; /* NULL: not carried */
-	struct codec_field field[CONFIG_EST_X_MAX];   /* where sig[e] goes in the frame */
 	int n_carried;
 	uint8_t carried[CONFIG_EST_X_MAX];         /* the estimates with a signal, in order */
+	struct codec_field field[CONFIG_EST_X_MAX];   /* field[c]: where sig[carried[c]] goes */
 	bool word;                                /* every field has codec_field.word: the
 						   * frame is encoded as one word */
 	struct e2e_p2_config p2;                  /* e2e == E2E_PROFILE_2: its configuration */
