@@ -552,7 +552,7 @@ static inline int int_to_bits_fast(const struct codec_int_range *r, double raw, 
 		return CODEC_SATURATED;
 	}
 	if (r->hi_excl <= 0x1p63) /* every signed field, unsigned ones up to 63 bits */
-		*ret_bits = (uint64_t)(int64_t)raw & r->mask;
+		*ret_bits = (uint64_t)(int64_t)raw; /* masked to the field by encode_word */
 	else
 		*ret_bits = (uint64_t)raw;
 	return 0;
@@ -580,7 +580,7 @@ static inline int int50_to_bits(const struct codec_int_range *r, double raw, uin
 		*ret_bits = r->bits_hi;
 		return CODEC_SATURATED;
 	}
-	*ret_bits = (uint64_t)(int64_t)x & r->mask;
+	*ret_bits = (uint64_t)(int64_t)x; /* masked to the field by encode_word */
 	return 0;
 #else
 	return int_to_bits_fast(r, raw, ret_bits);
@@ -628,11 +628,12 @@ int codec_fields_encode_word(const struct codec_field *fields, const double *phy
 
 	if (n > 64u)
 		return -EINVAL;
-	for (i = 0; i < n; i++)
-		if (!fields[i].word)
-			return -EINVAL;
 	for (i = 0; i < n; i++) {
-		int r = encode_word(&fields[i], physical[i], &w);
+		int r;
+
+		if (!fields[i].word)
+			return -EINVAL; /* nothing written yet */
+		r = encode_word(&fields[i], physical[i], &w);
 
 		if (r == CODEC_SATURATED)
 			sat |= UINT64_C(1) << i;

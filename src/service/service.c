@@ -234,6 +234,39 @@ static int check_ranges(const struct service *s, const struct gripd_config *c,
 	return 0;
 }
 
+/* A status bit's field takes one of two values, 0 or 1, the same in every
+ * frame of a set: each encoded here once, as emit would, into its word
+ * bits. The frame's status fields are then OR'ed in, which gives what
+ * encoding them in turn gives when no two fields share a bit (the order,
+ * which decides a shared bit, does not matter then) and none saturates.
+ * outcheck.c refuses both at start-up, so status_or is set wherever the
+ * frame is a word; should either happen all the same, emit encodes the
+ * status fields as the values. */
+static void status_fields_init(struct service_output *o)
+{
+	uint64_t seen = 0;
+	int c, b;
+
+	o->status_or = o->word;
+	for (c = 0; c < o->n_carried && o->status_or; c++) {
+		if (o->field[c].word_mask & seen)
+			o->status_or = false;
+		seen |= o->field[c].word_mask;
+	}
+	for (c = o->n_values; c < o->n_carried && o->status_or; c++) {
+		int e = o->carried[c];
+
+		for (b = 0; b < 2; b++) {
+			uint64_t w = 0;
+			double phys = ((double)b - o->si_offset[e]) / o->si_scale[e];
+
+			if (codec_field_encode_word(&o->field[c], phys, &w) != 0)
+				o->status_or = false;
+			o->status_bits[c][b] = w;
+		}
+	}
+}
+
 static int init_outputs(struct service *s, const struct gripd_config *c, const struct dbc *db,
 			struct diag *err)
 {
@@ -297,8 +330,11 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 			o->sig[e] = sig;
 			codec_field_init(&o->field[o->n_carried], db, sig);
 			o->word = o->word && o->field[o->n_carried].word;
+			if (e < CONFIG_EST_VALID)
+				o->n_values = o->n_carried + 1;
 			o->carried[o->n_carried++] = (uint8_t)e;
 		}
+		status_fields_init(o);
 	}
 	s->n_outputs = c->n_outputs;
 	return 0;
@@ -538,7 +574,7 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 {
 	double si[CONFIG_EST_X_MAX], phys[CONFIG_EST_X_MAX];
 	uint64_t sat, failed;
-	int i, c;
+	int i, c, n_enc;
 
 	/* The sensor zeros as learned so far (a held frame too: they move slowly). */
 	observer_learned_get(&s->obs, &ret->learned);
@@ -553,7 +589,9 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 		f->id = o->id;
 		f->flags = (uint8_t)((o->extended ? CANFRAME_EXTENDED : 0u) | (o->fd ? CANFRAME_FD : 0u));
 		f->len = o->length;
-		for (c = 0; c < o->n_carried; c++) {
+		/* the values; the status bits too unless taken as encoded at start-up */
+		n_enc = o->status_or ? o->n_values : o->n_carried;
+		for (c = 0; c < n_enc; c++) {
 			int e = o->carried[c];
 
 			phys[c] = (si[e] - o->si_offset[e]) / o->si_scale[e];
@@ -564,9 +602,10 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 			 * bytes stored once (the same bytes, codec.h) */
 			uint64_t word = 0;
 
-			if (codec_fields_encode_word(o->field, phys, (unsigned)o->n_carried, &word, &sat,
-						     &failed) < 0)
+			if (codec_fields_encode_word(o->field, phys, (unsigned)n_enc, &word, &sat, &failed) < 0)
 				failed = ~UINT64_C(0); /* not reached: init checked every field */
+			for (c = n_enc; c < o->n_carried; c++)
+				word |= o->status_bits[c][si[o->carried[c]] != 0.0];
 			codec_word_store(word, f->data, f->len);
 		} else {
 			for (c = 0; c < o->n_carried; c++) {

@@ -747,12 +747,29 @@ static void count_first_saturated(const struct service_out *out, int i)
  * frames, DLC, bad CRC, counter jumps, NA codes, gaps), random timer calls:
  * nothing crashes, every output is finite and decodes, VALID only while
  * every required input is younger than its timeout. */
-static void random_inputs(const struct gripd_config *c, const char *name)
+/* twins: services fed the same calls as svc, each call's output compared
+ * with svc's (frames, bytes, status, first clamps) and at the end the
+ * encoding counters. */
+static void same_out(const struct service_out *a, const struct service_out *b)
+{
+	int j;
+
+	assert_int_equal(a->n, b->n);
+	assert_int_equal(a->status, b->status);
+	for (j = 0; j < a->n; j++) {
+		assert_int_equal(a->frames[j].id, b->frames[j].id);
+		assert_int_equal(a->frames[j].len, b->frames[j].len);
+		assert_memory_equal(a->frames[j].data, b->frames[j].data, a->frames[j].len);
+		assert_true(a->first_saturated[j] == b->first_saturated[j]);
+	}
+}
+
+static void random_inputs(const struct gripd_config *c, const char *name, struct service *twins, int n_twins)
 {
 	struct test_rng rng = { test_seed(name, 20261213u) };
 	struct esp e = { .t_us = 30000000 };
 	struct canframe f;
-	struct service_out out;
+	static struct service_out out, twin_out;
 	struct diag err;
 	long n_out = 0, n_valid = 0;
 	int i, j, w;
@@ -791,6 +808,10 @@ static void random_inputs(const struct gripd_config *c, const char *name)
 		else if (u < 0.06)
 			e.ctr_dyn = (uint8_t)(test_rng_u64(&rng) & 0x0Fu);
 		service_on_frame(&svc, &f, e.t_us, &out, NULL);
+		for (w = 0; w < n_twins; w++) {
+			service_on_frame(&twins[w], &f, e.t_us, &twin_out, NULL);
+			same_out(&out, &twin_out);
+		}
 		for (j = 0; j < out.n; j++) {
 			check_decodes(&out, &out.frames[j]);
 			count_first_saturated(&out, j);
@@ -812,6 +833,10 @@ static void random_inputs(const struct gripd_config *c, const char *name)
 			e.t_us += (int64_t)(test_rng_u64(&rng) % 150000u);
 		if (service_next_deadline(&svc) <= e.t_us) {
 			service_on_timer(&svc, e.t_us, &out);
+			for (w = 0; w < n_twins; w++) {
+				service_on_timer(&twins[w], e.t_us, &twin_out);
+				same_out(&out, &twin_out);
+			}
 			for (j = 0; j < out.n; j++) {
 				check_decodes(&out, &out.frames[j]);
 				count_first_saturated(&out, j);
@@ -823,6 +848,13 @@ static void random_inputs(const struct gripd_config *c, const char *name)
 		      n_out, n_valid, svc.n.steps, svc.n.filter_resets, svc.n.encode_saturated);
 	assert_true(n_out > 1000);
 	assert_int_equal(svc.n.encode_failed, 0);
+	for (w = 0; w < n_twins; w++) {
+		assert_int_equal(twins[w].n.encode_saturated, svc.n.encode_saturated);
+		assert_int_equal(twins[w].n.encode_failed, svc.n.encode_failed);
+		for (i = 0; i < svc.n_outputs; i++)
+			assert_memory_equal(twins[w].outputs[i].saturated, svc.outputs[i].saturated,
+					    sizeof(svc.outputs[i].saturated));
+	}
 	/* the counters name each signal that saturated, and their counts add up */
 	{
 		static char buf[8192];
@@ -853,7 +885,7 @@ static void random_inputs(const struct gripd_config *c, const char *name)
 static void test_random_inputs(void **state)
 {
 	(void)state;
-	random_inputs(&cfg, "test_random_inputs");
+	random_inputs(&cfg, "test_random_inputs", NULL, 0);
 }
 
 /* The same with GRIPD_SIDESLIP carrying the NIS (which the random inputs
@@ -871,9 +903,37 @@ static void test_random_inputs_nis_first(void **state)
 	assert_true(c.outputs[0].signal[CONFIG_EST_NIS][0] != '\0');
 	for (e = CONFIG_EST_BETA; e < CONFIG_EST_NIS; e++)
 		c.outputs[0].signal[e][0] = '\0';
-	random_inputs(&c, "test_random_inputs_nis_first");
+	random_inputs(&c, "test_random_inputs_nis_first", NULL, 0);
 	assert_true(svc.outputs[0].carried[0] == CONFIG_EST_NIS);
 	assert_true(svc.outputs[0].saturated[CONFIG_EST_NIS] > 0);
+}
+
+/* emit's three ways to a frame give the same frames: every field through
+ * codec_field_encode (o->word off), every field through the word encoder
+ * (status_or off), and the status fields as encoded at start-up. Both
+ * twins are the one service with a way switched off after init. */
+static void test_emit_paths_same(void **state)
+{
+	static struct service twins[2];
+	struct diag err;
+	int t, i, forced = 0;
+
+	(void)state;
+	for (t = 0; t < 2; t++) {
+		memset(&err, 0, sizeof(err));
+		if (service_init(&twins[t], &cfg, &db, &db, &err) < 0)
+			fail_msg("service_init: %s", err.msg);
+		for (i = 0; i < twins[t].n_outputs; i++) {
+			struct service_output *o = &twins[t].outputs[i];
+
+			forced += o->status_or;
+			o->status_or = false;
+			if (t == 0)
+				o->word = false;
+		}
+	}
+	assert_int_equal(forced, 2 * cfg.n_outputs); /* gripd.dbc: every output had it */
+	random_inputs(&cfg, "test_emit_paths_same", twins, 2);
 }
 
 static void test_init_errors(void **state)
@@ -1033,6 +1093,7 @@ int main(void)
 		cmocka_unit_test(test_misc_frames_and_counters),
 		cmocka_unit_test(test_random_inputs),
 		cmocka_unit_test(test_random_inputs_nis_first),
+		cmocka_unit_test(test_emit_paths_same),
 		cmocka_unit_test(test_init_errors),
 	};
 

@@ -158,6 +158,11 @@ struct service_output {
 	struct codec_field field[CONFIG_EST_X_MAX];   /* field[c]: where sig[carried[c]] goes */
 	bool word;                                /* every field has codec_field.word: the
 						   * frame is encoded as one word */
+	int n_values;                             /* carried[0..n_values): estimates; the
+						   * rest status bits */
+	bool status_or;                           /* word, and the status fields OR'ed in as
+						   * encoded at start-up (service.c) */
+	uint64_t status_bits[CONFIG_EST_X_MAX][2]; /* status_or: field c's word bits for 0 / 1 */
 	struct e2e_p2_config p2;                  /* e2e == E2E_PROFILE_2: its configuration */
 	double si_scale[CONFIG_EST_X_MAX];        /* SI = physical * si_scale + si_offset */
 	double si_offset[CONFIG_EST_X_MAX];
