@@ -370,21 +370,36 @@ static int parse_general(const char *s, size_t n, struct candump_line *ret, stru
 	return 0;
 }
 
-/* Two upper-case hex digits of a byte, by a lookup: a frame's data is
- * most of its line. */
+/* "00" to "FF": a byte's two upper-case hex digits in one lookup (a
+ * frame's data is most of its line). */
+static const char hex_pairs[] = "000102030405060708090A0B0C0D0E0F101112131415161718191A1B1C1D1E1F"
+				"202122232425262728292A2B2C2D2E2F303132333435363738393A3B3C3D3E3F"
+				"404142434445464748494A4B4C4D4E4F505152535455565758595A5B5C5D5E5F"
+				"606162636465666768696A6B6C6D6E6F707172737475767778797A7B7C7D7E7F"
+				"808182838485868788898A8B8C8D8E8F909192939495969798999A9B9C9D9E9F"
+				"A0A1A2A3A4A5A6A7A8A9AAABACADAEAFB0B1B2B3B4B5B6B7B8B9BABBBCBDBEBF"
+				"C0C1C2C3C4C5C6C7C8C9CACBCCCDCECFD0D1D2D3D4D5D6D7D8D9DADBDCDDDEDF"
+				"E0E1E2E3E4E5E6E7E8E9EAEBECEDEEEFF0F1F2F3F4F5F6F7F8F9FAFBFCFDFEFF";
+
 static void put_byte(char *p, uint8_t v)
 {
-	p[0] = hex_upper[v >> 4];
-	p[1] = hex_upper[v & 0xFu];
+	memcpy(p, &hex_pairs[2u * v], 2);
 }
 
-static size_t put_hex(char *p, uint32_t v, unsigned digits)
+/* An id: 3 hex digits (standard) or 8 (extended), a byte at a time after
+ * the odd digit of a standard one. */
+static size_t put_id(char *p, uint32_t v, bool extended)
 {
-	unsigned k;
-
-	for (k = 0; k < digits; k++)
-		p[k] = hex_upper[(v >> (4u * (digits - 1u - k))) & 0xFu];
-	return digits;
+	if (!extended) {
+		p[0] = hex_upper[(v >> 8) & 0xFu];
+		put_byte(p + 1, (uint8_t)v);
+		return 3;
+	}
+	put_byte(p, (uint8_t)(v >> 24));
+	put_byte(p + 2, (uint8_t)(v >> 16));
+	put_byte(p + 4, (uint8_t)(v >> 8));
+	put_byte(p + 6, (uint8_t)v);
+	return 8;
 }
 
 /* "00" to "99": two decimal digits per division. */
@@ -420,6 +435,18 @@ static size_t put_dec(char *p, uint64_t v, unsigned width)
 	if (k == 1u)
 		p[0] = (char)('0' + v % 10u);
 	return digits;
+}
+
+/* The microseconds, 0..999999, as candump writes them: exactly 6 digits,
+ * three pairs. */
+static size_t put_usec(char *p, uint32_t v)
+{
+	uint32_t a = v / 10000u, b = v / 100u % 100u, c = v % 100u;
+
+	memcpy(p, &digit_pairs[2u * a], 2);
+	memcpy(p + 2, &digit_pairs[2u * b], 2);
+	memcpy(p + 4, &digit_pairs[2u * c], 2);
+	return 6;
 }
 
 int candump_line_set(struct candump_line *ret, const struct canframe *f, const char *ifname)
@@ -477,7 +504,7 @@ static size_t put_prefix(char *p, const struct candump_line *l, size_t iflen)
 	p[n++] = '(';
 	n += put_dec(p + n, t / 1000000u, l->sec_digits);
 	p[n++] = '.';
-	n += put_dec(p + n, t % 1000000u, 6);
+	n += put_usec(p + n, (uint32_t)(t % 1000000u));
 	p[n++] = ')';
 	p[n++] = ' ';
 	memcpy(p + n, l->ifname, iflen);
@@ -494,10 +521,7 @@ static size_t put_frame(char *p, const struct candump_line *l, const struct canf
 	size_t n = 0;
 	unsigned k, nibble;
 
-	if (extended)
-		n += put_hex(p + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), 8);
-	else
-		n += put_hex(p + n, f->id, 3);
+	n += put_id(p + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), extended);
 	p[n++] = '#';
 	if (fd) {
 		nibble = l->fd_flags_other & ~(CANDUMP_FD_BRS | CANDUMP_FD_ESI);

@@ -348,6 +348,99 @@ static void test_random_roundtrip(void **state)
 	}
 }
 
+/* candump_format against the format written out with printf: random
+ * lines of every kind (time and padding, interface, standard, extended and
+ * error ids, classic, raw DLC, FD with every flags nibble, remote, mark). */
+static void test_format_printf(void **state)
+{
+	static const uint8_t fd_lens[] = { 0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64 };
+	unsigned seed = (unsigned)time(NULL);
+	int iter;
+
+	(void)state;
+	print_message("seed %u\n", seed);
+	srand(seed);
+	for (iter = 0; iter < 50000; iter++) {
+		struct candump_line l;
+		struct canframe *f = &l.frame;
+		char got[CANDUMP_TEXT_MAX], want[2 * CANDUMP_TEXT_MAX];
+		int kind = rand() % 5, n = 0, k;
+		unsigned long long sec;
+
+		memset(&l, 0, sizeof(l));
+		switch (rand() % 4) {
+		case 0: f->time_us = (uint64_t)rand() % 2000000u; break;
+		case 1: f->time_us = UINT64_C(999999999999999999) - (uint64_t)rand() % 1000u; break;
+		default: f->time_us = ((uint64_t)rand() << 24 ^ (uint64_t)rand()) % UINT64_C(1000000000000000); break;
+		}
+		sec = (unsigned long long)(f->time_us / 1000000u);
+		l.sec_digits = (uint8_t)(rand() % 3 ? 0 : rand() % (CANDUMP_SEC_DIGITS_MAX + 1));
+		snprintf(l.ifname, sizeof(l.ifname), "%s%d", rand() % 2 ? "can" : "vcan", rand() % 1000);
+		if (rand() % 2)
+			f->flags |= CANFRAME_EXTENDED;
+		f->id = ((uint32_t)rand() << 8 ^ (uint32_t)rand()) &
+			(f->flags & CANFRAME_EXTENDED ? CANFRAME_EFF_MAX : CANFRAME_SFF_MAX);
+		if (kind == 0) {
+			f->len = (uint8_t)(rand() % 9);
+			if (f->len == 8 && rand() % 2)
+				f->len8_dlc = (uint8_t)(9 + rand() % 7);
+		} else if (kind == 1) {
+			unsigned nibble = (unsigned)rand() % 16u;
+
+			f->flags |= CANFRAME_FD;
+			if (nibble & CANDUMP_FD_BRS)
+				f->flags |= CANFRAME_BRS;
+			if (nibble & CANDUMP_FD_ESI)
+				f->flags |= CANFRAME_ESI;
+			l.fd_flags_other = (uint8_t)(nibble & ~(CANDUMP_FD_BRS | CANDUMP_FD_ESI));
+			f->len = fd_lens[rand() % 16];
+		} else if (kind == 2) {
+			f->flags |= CANFRAME_REMOTE;
+			f->len = (uint8_t)(rand() % 9);
+		} else if (kind == 3) {
+			f->flags |= CANFRAME_ERROR | CANFRAME_EXTENDED;
+			f->len = 8;
+		} else {
+			f->len = (uint8_t)(rand() % 9);
+		}
+		if (rand() % 4 == 0 && !(f->flags & CANFRAME_FD) && !(f->flags & CANFRAME_ERROR))
+			l.dir = rand() % 2 ? 'R' : 'T';
+		if (!(f->flags & CANFRAME_REMOTE))
+			for (k = 0; k < f->len; k++)
+				f->data[k] = (uint8_t)rand();
+
+		n += snprintf(want + n, sizeof(want) - (size_t)n, "(%0*llu.%06u) %s ", (int)l.sec_digits, sec,
+			      (unsigned)(f->time_us % 1000000u), l.ifname);
+		if (f->flags & CANFRAME_EXTENDED)
+			n += snprintf(want + n, sizeof(want) - (size_t)n, "%08X",
+				      (unsigned)(f->id | (f->flags & CANFRAME_ERROR ? CANDUMP_ERR_FLAG : 0u)));
+		else
+			n += snprintf(want + n, sizeof(want) - (size_t)n, "%03X", (unsigned)f->id);
+		n += snprintf(want + n, sizeof(want) - (size_t)n, "#");
+		if (f->flags & CANFRAME_FD)
+			n += snprintf(want + n, sizeof(want) - (size_t)n, "#%X",
+				      (unsigned)l.fd_flags_other | (f->flags & CANFRAME_BRS ? CANDUMP_FD_BRS : 0u) |
+					      (f->flags & CANFRAME_ESI ? CANDUMP_FD_ESI : 0u));
+		if (f->flags & CANFRAME_REMOTE) {
+			n += snprintf(want + n, sizeof(want) - (size_t)n, "R");
+			if (f->len)
+				n += snprintf(want + n, sizeof(want) - (size_t)n, "%u", (unsigned)f->len);
+		} else {
+			for (k = 0; k < f->len; k++)
+				n += snprintf(want + n, sizeof(want) - (size_t)n, "%02X", (unsigned)f->data[k]);
+			if (f->len8_dlc)
+				n += snprintf(want + n, sizeof(want) - (size_t)n, "_%X", (unsigned)f->len8_dlc);
+		}
+		if (l.dir)
+			n += snprintf(want + n, sizeof(want) - (size_t)n, " %c", l.dir);
+		k = candump_format(&l, got, sizeof(got));
+		if (k != n || strcmp(got, want) != 0) {
+			print_message("seed %u iter %d: got %d '%s', want %d '%s'\n", seed, iter, k, got, n, want);
+			fail();
+		}
+	}
+}
+
 /* A set formatted at once gives the lines candump_format gives each frame
  * on the set's line (its time, interface, mark), each with its line end;
  * too small a buffer is -ENOSPC with the buffer untouched, a bad frame
@@ -797,6 +890,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_every_byte_as_hex_digit),
 		cmocka_unit_test(test_format_rejects),
 		cmocka_unit_test(test_random_roundtrip),
+		cmocka_unit_test(test_format_printf),
 		cmocka_unit_test(test_format_set),
 		cmocka_unit_test(test_mutations),
 		cmocka_unit_test(test_reader),
