@@ -234,11 +234,31 @@ static int check_ranges(const struct service *s, const struct gripd_config *c,
 	return 0;
 }
 
+/* The status bit each status estimate carries. */
+static const uint32_t status_bit[CONFIG_EST_X_MAX - CONFIG_EST_VALID] = {
+	[CONFIG_EST_VALID - CONFIG_EST_VALID] = SERVICE_STATUS_VALID,
+	[CONFIG_EST_MU_OBSERVABLE - CONFIG_EST_VALID] = SERVICE_STATUS_MU_OBSERVABLE,
+	[CONFIG_EST_INPUT_DEGRADED - CONFIG_EST_VALID] = SERVICE_STATUS_INPUT_DEGRADED,
+	[CONFIG_EST_FILTER_RESET - CONFIG_EST_VALID] = SERVICE_STATUS_FILTER_RESET,
+	[CONFIG_EST_MU_GATED - CONFIG_EST_VALID] = SERVICE_STATUS_MU_GATED,
+	[CONFIG_EST_LEARNING - CONFIG_EST_VALID] = SERVICE_STATUS_LEARNING,
+	[CONFIG_EST_IMPL_YAW_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_WHEELS,
+	[CONFIG_EST_IMPL_YAW_AY - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_AY,
+	[CONFIG_EST_IMPL_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_WHEELS,
+	[CONFIG_EST_IMPL_STEER - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_STEER,
+	[CONFIG_EST_OUT_OF_BOUNDS - CONFIG_EST_VALID] = SERVICE_STATUS_OUT_OF_BOUNDS,
+	[CONFIG_EST_INCONSISTENT - CONFIG_EST_VALID] = SERVICE_STATUS_INCONSISTENT,
+};
+_Static_assert(SERVICE_STATUS_INCONSISTENT == 1u << (SERVICE_STATUS_BITS - 1), "SERVICE_STATUS_BITS counts them");
+#define STATUS_HALF (SERVICE_STATUS_BITS / 2) /* status bits per status_word table */
+
 /* A status bit's field takes one of two values, 0 or 1, the same in every
  * frame of a set: each encoded here once, as emit would, into its word
- * bits. The frame's status fields are then OR'ed in, which gives what
- * encoding them in turn gives when no two fields share a bit (the order,
- * which decides a shared bit, does not matter then) and none saturates.
+ * bits, and OR'ed into the output's table of the six status bits it lies
+ * among (status_word). A frame's status fields are then two lookups,
+ * which gives what encoding them in turn gives when no two fields share a
+ * bit (the order, which decides a shared bit, does not matter then) and
+ * none saturates.
  * outcheck.c refuses both at start-up, so status_or is set wherever the
  * frame is a word; should either happen all the same, emit encodes the
  * status fields as the values. */
@@ -253,17 +273,24 @@ static void status_fields_init(struct service_output *o)
 			o->status_or = false;
 		seen |= o->field[c].word_mask;
 	}
+	memset(o->status_word, 0, sizeof(o->status_word));
 	for (c = o->n_values; c < o->n_carried && o->status_or; c++) {
-		int e = o->carried[c];
+		int e = o->carried[c], k = 0;
+		uint64_t bits[2];
+		unsigned v, half;
 
 		for (b = 0; b < 2; b++) {
-			uint64_t w = 0;
 			double phys = ((double)b - o->si_offset[e]) / o->si_scale[e];
 
-			if (codec_field_encode_word(&o->field[c], phys, &w) != 0)
+			bits[b] = 0;
+			if (codec_field_encode_word(&o->field[c], phys, &bits[b]) != 0)
 				o->status_or = false;
-			o->status_bits[c][b] = w;
 		}
+		while (!(status_bit[e - CONFIG_EST_VALID] >> k & 1u))
+			k++;
+		half = (unsigned)k / STATUS_HALF;
+		for (v = 0; v < 1u << STATUS_HALF; v++)
+			o->status_word[half][v] |= bits[v >> (k % STATUS_HALF) & 1u];
 	}
 }
 
@@ -503,20 +530,6 @@ _Static_assert(CONFIG_EST_X_MAX == CONFIG_EST_INCONSISTENT + 1, "estimates_si se
 static void estimates_si(const struct observer_output *est, const struct observer_learned *l,
 			 uint32_t status, double *ret)
 {
-	static const uint32_t bit[CONFIG_EST_X_MAX - CONFIG_EST_VALID] = {
-		[CONFIG_EST_VALID - CONFIG_EST_VALID] = SERVICE_STATUS_VALID,
-		[CONFIG_EST_MU_OBSERVABLE - CONFIG_EST_VALID] = SERVICE_STATUS_MU_OBSERVABLE,
-		[CONFIG_EST_INPUT_DEGRADED - CONFIG_EST_VALID] = SERVICE_STATUS_INPUT_DEGRADED,
-		[CONFIG_EST_FILTER_RESET - CONFIG_EST_VALID] = SERVICE_STATUS_FILTER_RESET,
-		[CONFIG_EST_MU_GATED - CONFIG_EST_VALID] = SERVICE_STATUS_MU_GATED,
-		[CONFIG_EST_LEARNING - CONFIG_EST_VALID] = SERVICE_STATUS_LEARNING,
-		[CONFIG_EST_IMPL_YAW_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_WHEELS,
-		[CONFIG_EST_IMPL_YAW_AY - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_AY,
-		[CONFIG_EST_IMPL_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_WHEELS,
-		[CONFIG_EST_IMPL_STEER - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_STEER,
-		[CONFIG_EST_OUT_OF_BOUNDS - CONFIG_EST_VALID] = SERVICE_STATUS_OUT_OF_BOUNDS,
-		[CONFIG_EST_INCONSISTENT - CONFIG_EST_VALID] = SERVICE_STATUS_INCONSISTENT,
-	};
 	int e;
 
 	ret[CONFIG_EST_BETA] = (double)est->beta_rad;
@@ -544,7 +557,7 @@ static void estimates_si(const struct observer_output *est, const struct observe
 	ret[CONFIG_EST_AY_ZERO] = (double)l->value[OBS_LEARN_AY_ZERO];
 	ret[CONFIG_EST_AY_GAIN] = (double)l->value[OBS_LEARN_AY_GAIN];
 	for (e = CONFIG_EST_VALID; e < CONFIG_EST_X_MAX; e++)
-		ret[e] = (status & bit[e - CONFIG_EST_VALID]) ? 1.0 : 0.0;
+		ret[e] = (status & status_bit[e - CONFIG_EST_VALID]) ? 1.0 : 0.0;
 }
 
 /* What encoding frame i (outputs[i]) did: the counters, and the first
@@ -604,8 +617,9 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 
 			if (codec_fields_encode_word(o->field, phys, (unsigned)n_enc, &word, &sat, &failed) < 0)
 				failed = ~UINT64_C(0); /* not reached: init checked every field */
-			for (c = n_enc; c < o->n_carried; c++)
-				word |= o->status_bits[c][si[o->carried[c]] != 0.0];
+			if (o->status_or)
+				word |= o->status_word[0][status & ((1u << STATUS_HALF) - 1u)] |
+					o->status_word[1][status >> STATUS_HALF & ((1u << STATUS_HALF) - 1u)];
 			codec_word_store(word, f->data, f->len);
 		} else {
 			for (c = 0; c < o->n_carried; c++) {

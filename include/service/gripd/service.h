@@ -83,6 +83,7 @@ enum service_status {
 	 * monitor"); VALID is clear */
 	SERVICE_STATUS_INCONSISTENT = 1u << 11,
 };
+#define SERVICE_STATUS_BITS 12 /* the bits above: 0..11 */
 
 /* Cumulative counters of the service itself (the per-message and
  * per-input ones are in service.msgs[i].sup.n and service.channels[j].n). */
@@ -162,7 +163,9 @@ struct service_output {
 						   * rest status bits */
 	bool status_or;                           /* word, and the status fields OR'ed in as
 						   * encoded at start-up (service.c) */
-	uint64_t status_bits[CONFIG_EST_X_MAX][2]; /* status_or: field c's word bits for 0 / 1 */
+	/* status_or: the status fields' word bits for status bits 0..5 and
+	 * 6..11, indexed by those six bits of service_out.status */
+	uint64_t status_word[2][1u << (SERVICE_STATUS_BITS / 2)];
 	struct e2e_p2_config p2;                  /* e2e == E2E_PROFILE_2: its configuration */
 	double si_scale[CONFIG_EST_X_MAX];        /* SI = physical * si_scale + si_offset */
 	double si_offset[CONFIG_EST_X_MAX];
