@@ -386,6 +386,22 @@ static void put_byte(char *p, uint8_t v)
 	memcpy(p, &hex_pairs[2u * v], 2);
 }
 
+/* len data bytes as hex; a classic frame's 8 written out, a fixed count
+ * the compiler lays out without a loop. */
+static size_t put_data(char *p, const uint8_t *data, unsigned len)
+{
+	unsigned k;
+
+	if (len == CANFRAME_CLASSIC_MAX) {
+		for (k = 0; k < CANFRAME_CLASSIC_MAX; k++)
+			put_byte(p + 2u * k, data[k]);
+		return 2u * CANFRAME_CLASSIC_MAX;
+	}
+	for (k = 0; k < len; k++)
+		put_byte(p + 2u * k, data[k]);
+	return 2u * len;
+}
+
 /* An id: 3 hex digits (standard) or 8 (extended), a byte at a time after
  * the odd digit of a standard one. */
 static size_t put_id(char *p, uint32_t v, bool extended)
@@ -519,7 +535,7 @@ static size_t put_frame(char *p, const struct candump_line *l, const struct canf
 	bool extended = f->flags & CANFRAME_EXTENDED, error = f->flags & CANFRAME_ERROR;
 	bool fd = f->flags & CANFRAME_FD, remote = f->flags & CANFRAME_REMOTE;
 	size_t n = 0;
-	unsigned k, nibble;
+	unsigned nibble;
 
 	n += put_id(p + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), extended);
 	p[n++] = '#';
@@ -537,8 +553,7 @@ static size_t put_frame(char *p, const struct candump_line *l, const struct canf
 		if (f->len)
 			p[n++] = (char)('0' + f->len);
 	} else {
-		for (k = 0; k < f->len; k++, n += 2)
-			put_byte(p + n, f->data[k]);
+		n += put_data(p + n, f->data, f->len);
 		if (f->len8_dlc) {
 			p[n++] = '_';
 			p[n++] = hex_upper[f->len8_dlc];

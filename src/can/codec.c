@@ -501,9 +501,26 @@ uint64_t codec_word_load(const uint8_t *data, size_t len)
 {
 	uint64_t w = 0;
 
-	for (size_t k = 0; k < len && k < 8u; k++)
+	if (len >= 8u) { /* the common frame: one load where the target allows it */
+		for (unsigned k = 0; k < 8u; k++)
+			w |= (uint64_t)data[k] << (8u * k);
+		return w;
+	}
+	for (size_t k = 0; k < len; k++)
 		w |= (uint64_t)data[k] << (8u * k);
 	return w;
+}
+
+int codec_field_get_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits)
+{
+	if (!fl->word || fl->sig->mux_parent >= 0)
+		return -EINVAL;
+	if (len < fl->msg_len)
+		return -EMSGSIZE; /* the field lies within the message (word): no other length check */
+	if (fl->word_swap)
+		word = swap_bytes(word);
+	*ret_bits = (word >> fl->word_shift) & fl->range.mask;
+	return 0;
 }
 
 void codec_word_store(uint64_t word, uint8_t *data, size_t len)

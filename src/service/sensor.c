@@ -80,6 +80,9 @@ int sensor_init(struct sensor_channel *ch, const struct gripd_config *c, enum co
 		codec_field_init(&ch->f_sign, db, ch->sign);
 	if (ch->qual)
 		codec_field_init(&ch->f_qual, db, ch->qual);
+	/* resolve() refused multiplexed signals, so word is all it takes */
+	ch->word = ch->f_sig.word && (!ch->add || ch->f_add.word) && (!ch->sign || ch->f_sign.word) &&
+		   (!ch->qual || ch->f_qual.word);
 	ch->sign_negative = cc->sign_negative;
 	ch->qualifier_bad = cc->qualifier_bad;
 	ch->scale = cc->scale;
@@ -104,10 +107,19 @@ static enum sensor_verdict reject(struct sensor_channel *ch, enum sensor_verdict
 	return v;
 }
 
+/* A field's bits: out of the frame's word w where the channel has one. */
+static int get(const struct sensor_channel *ch, const struct codec_field *fl, uint64_t w, const uint8_t *data,
+	       size_t len, uint64_t *ret_bits)
+{
+	if (ch->word)
+		return codec_field_get_word(fl, w, len, ret_bits);
+	return codec_field_get(fl, data, len, ret_bits);
+}
+
 enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data, size_t len,
 				  int64_t t_us)
 {
-	uint64_t bits;
+	uint64_t bits, w = ch->word ? codec_word_load(data, len) : 0;
 	double raw, phys, v;
 	int i;
 
@@ -115,12 +127,12 @@ enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data
 	/* Supervision has checked the length, so the codec cannot fail on it;
 	 * treat any failure as an implausible sample all the same. */
 	if (ch->qual) {
-		if (codec_field_get(&ch->f_qual, data, len, &bits) < 0)
+		if (get(ch, &ch->f_qual, w, data, len, &bits) < 0)
 			return reject(ch, SENSOR_IMPLAUSIBLE);
 		if (bits == ch->qualifier_bad)
 			return reject(ch, SENSOR_QUALIFIER);
 	}
-	if (codec_field_get(&ch->f_sig, data, len, &bits) < 0)
+	if (get(ch, &ch->f_sig, w, data, len, &bits) < 0)
 		return reject(ch, SENSOR_IMPLAUSIBLE);
 	raw = codec_raw_value(ch->sig, bits);
 	for (i = 0; i < ch->n_na; i++)
@@ -130,14 +142,14 @@ enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data
 	if (ch->add) {
 		uint64_t ab;
 
-		if (codec_field_get(&ch->f_add, data, len, &ab) < 0)
+		if (get(ch, &ch->f_add, w, data, len, &ab) < 0)
 			return reject(ch, SENSOR_IMPLAUSIBLE);
 		phys += codec_physical(ch->add, ab);
 	}
 	if (ch->sign) {
 		uint64_t sb;
 
-		if (codec_field_get(&ch->f_sign, data, len, &sb) < 0)
+		if (get(ch, &ch->f_sign, w, data, len, &sb) < 0)
 			return reject(ch, SENSOR_IMPLAUSIBLE);
 		if (sb == ch->sign_negative)
 			phys = -phys;

@@ -516,6 +516,19 @@ static void word_compare(const struct codec_field *fl, double phys)
 	for (size_t i = 0; i < 8; i++)
 		a[i] = b[i] = (uint8_t)next();
 	w = codec_word_load(b, len);
+	{ /* the getter on the same random frame, at every buffer length */
+		size_t use = below(4) == 0 ? below((unsigned)len + 1u) : len;
+		uint64_t ga = 0, gb = 0;
+		int qa = codec_field_get(fl, a, use, &ga), qb = codec_field_get_word(fl, w, use, &gb);
+
+		if (fl->sig->mux_parent >= 0) /* multiplexed: the word getter is not for it */
+			qa = -EINVAL;
+		if (qa != qb || (qa == 0 && ga != gb))
+			fail_msg("get: signal %s (start %u length %u %s): general %d %" PRIx64 ", word %d %" PRIx64,
+				 fl->sig->name[0] ? fl->sig->name : "(geometry)", (unsigned)fl->sig->start_bit,
+				 (unsigned)fl->sig->length, fl->sig->byte_order == DBC_INTEL ? "Intel" : "Motorola",
+				 qa, ga, qb, gb);
+	}
 	ra = codec_field_encode(fl, phys, a, len);
 	rb = codec_field_encode_word(fl, phys, &w);
 	codec_word_store(w, b, len);
@@ -658,8 +671,13 @@ static void test_word_vw_mqb_dbc(void **state)
 		is_signed += db.signals[i].is_signed;
 	}
 	assert_true(fields > 0);
-	print_message("vw_mqb.dbc: %u of %u signals fit a word (%u Motorola, %u signed), %u values compared\n",
-		      fields, (unsigned)db.n_signals, motorola, is_signed, word_compared);
+	unsigned muxed = 0;
+	for (uint32_t i = 0; i < db.n_signals; i++)
+		muxed += db.signals[i].mux_parent >= 0;
+	assert_true(muxed > 0); /* the getter's refusal is exercised */
+	print_message("vw_mqb.dbc: %u of %u signals fit a word (%u Motorola, %u signed, %u multiplexed), "
+		      "%u values compared\n", fields, (unsigned)db.n_signals, motorola, is_signed, muxed,
+		      word_compared);
 }
 
 /* Every geometry of messages of 1..8 bytes (start bit, length, byte order),
@@ -798,6 +816,7 @@ static void test_word_refused(void **state)
 	codec_field_init(&fl, &db, &db.signals[0]);
 	assert_false(fl.word);
 	assert_int_equal(codec_field_encode_word(&fl, 1.0, &w), -EINVAL);
+	assert_int_equal(codec_field_get_word(&fl, w, 12, &w), -EINVAL);
 	assert_true(w == 0x1122334455667788u);
 	db.messages[0].length = 8;
 	codec_field_init(&fl, &db, &db.signals[0]);

@@ -142,6 +142,12 @@ void codec_word_store(uint64_t word, uint8_t *data, size_t len);
  * reference (test_codec compares the two). -EINVAL without fl->word. */
 int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word);
 
+/* As codec_field_get(fl, data, len, ...) with word = codec_word_load(data,
+ * len), for a field with fl->word and no multiplexer (a frame's fields
+ * then come out of one load): the same returns and bits; -EINVAL for a
+ * field without word or a multiplexed one. */
+int codec_field_get_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits);
+
 /* codec_field_encode_word on fields[i] with physical[i] for i in 0..n, in
  * that order (a later field's bits over an earlier one's): the same word,
  * and bit i of *ret_saturated / *ret_failed set where field i's call

@@ -56,6 +56,7 @@ struct sensor_channel {
 	const struct dbc_signal *sign;    /* SignSignal= or NULL */
 	const struct dbc_signal *qual;    /* Qualifier= or NULL */
 	struct codec_field f_sig, f_add, f_sign, f_qual; /* where each of them is in the frame */
+	bool word;                        /* every field has codec_field.word: read from one load */
 	uint8_t sign_negative;
 	uint64_t qualifier_bad;
 	double scale, offset;
