@@ -501,9 +501,13 @@ uint64_t codec_word_load(const uint8_t *data, size_t len)
 {
 	uint64_t w = 0;
 
-	if (len >= 8u) { /* the common frame: one load where the target allows it */
+	if (len >= 8u) { /* the common frame: one load */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+		memcpy(&w, data, sizeof(w));
+#else
 		for (unsigned k = 0; k < 8u; k++)
 			w |= (uint64_t)data[k] << (8u * k);
+#endif
 		return w;
 	}
 	for (size_t k = 0; k < len; k++)
@@ -525,9 +529,13 @@ int codec_field_get_word(const struct codec_field *fl, uint64_t word, size_t len
 
 void codec_word_store(uint64_t word, uint8_t *data, size_t len)
 {
-	if (len >= 8u) { /* the common frame: one store where the target allows it */
+	if (len >= 8u) { /* the common frame: one store */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+		memcpy(data, &word, sizeof(word));
+#else
 		for (unsigned k = 0; k < 8u; k++)
 			data[k] = (uint8_t)(word >> (8u * k));
+#endif
 		return;
 	}
 	for (size_t k = 0; k < len; k++)
