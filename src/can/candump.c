@@ -104,6 +104,88 @@ static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsig
 	return 0;
 }
 
+/* ---- Eight characters at a time (SWAR: the bytes of one 64-bit word,
+ * the line's first character in the lowest byte). Only where 8 bytes of the
+ * line remain: the line need not end in a NUL or lie in a larger buffer. */
+
+#define ONES UINT64_C(0x0101010101010101)
+
+static uint64_t load8(const char *s)
+{
+	uint64_t x = 0;
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+	memcpy(&x, s, sizeof(x));
+#else
+	for (unsigned k = 0; k < 8u; k++)
+		x |= (uint64_t)(unsigned char)s[k] << (8u * k);
+#endif
+	return x;
+}
+
+/* The index of the lowest byte of m with a bit set (m != 0). */
+static unsigned first_flagged(uint64_t m)
+{
+#if defined(__GNUC__) || defined(__clang__)
+	return (unsigned)__builtin_ctzll(m) / 8u;
+#else
+	unsigned k = 0;
+
+	while (!(m >> (8u * k) & 0xFFu))
+		k++;
+	return k;
+#endif
+}
+
+/* How many of x's bytes, from the first, are decimal digits (0..8). With
+ * t = x ^ '0' per byte a digit is a byte of 0..9; t + 6 has its high
+ * nibble set exactly where t > 9, as t itself where t > 15. A byte of t
+ * from 0xFA on carries into the next byte, which lies after the first
+ * non-digit and does not count. */
+static unsigned digit_run(uint64_t x)
+{
+	uint64_t t = x ^ (0x30u * ONES);
+	uint64_t bad = ((t + 6u * ONES) | t) & (0xF0u * ONES);
+
+	return bad ? first_flagged(bad) : 8u;
+}
+
+/* The value of the first n (1..8) digits of x, whose bytes are digits. */
+static uint64_t digits_value(uint64_t x, unsigned n)
+{
+	uint64_t v = (x ^ (0x30u * ONES)) << (8u * (8u - n)); /* leading zeros for the missing */
+
+	v = (v * 10u + (v >> 8)) & UINT64_C(0x00FF00FF00FF00FF);  /* pairs */
+	v = (v * 100u + (v >> 16)) & UINT64_C(0x0000FFFF0000FFFF); /* fours */
+	return (v * 10000u + (v >> 32)) & UINT64_C(0xFFFFFFFF);
+}
+
+/* Bytes in [lo, hi] of a word whose bytes are below 0x80: bit 7 set there.
+ * Adding 0x80 - lo (or 0x7F - hi) leaves each byte below 0x100: no carry. */
+static uint64_t bytes_in(uint64_t x, unsigned lo, unsigned hi)
+{
+	return (x + (0x80u - lo) * ONES) & ~(x + (0x7Fu - hi) * ONES) & (0x80u * ONES);
+}
+
+/* Eight hex digits as four bytes (the first pair the lowest byte), or
+ * false if any of the eight is not one. */
+static bool hex8(uint64_t x, uint32_t *ret)
+{
+	uint64_t y = x | (0x20u * ONES); /* 'A'..'F' as 'a'..'f' */
+	uint64_t nib, v;
+
+	if (x & (0x80u * ONES))
+		return false;
+	if ((bytes_in(x, '0', '9') | bytes_in(y, 'a', 'f')) != 0x80u * ONES)
+		return false;
+	/* a digit's value: its low nibble, plus 9 for a letter (bit 6) */
+	nib = (x & (0x0Fu * ONES)) + 9u * (x >> 6 & ONES);
+	v = (nib << 4 | nib >> 8) & UINT64_C(0x00FF00FF00FF00FF);
+	v = (v | v >> 8) & UINT64_C(0x0000FFFF0000FFFF);
+	*ret = (uint32_t)(v | v >> 16);
+	return true;
+}
+
 /* The common line, "(sec.usec) ifname III#DD..." (or 8 digits of id) with
  * single blanks, a classic data frame of a standard or extended id and no
  * mark, read in one pass without the general parser's bookkeeping. s[0] is
@@ -118,6 +200,21 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	unsigned d, k, hi, digits, bad;
 	uint8_t flags = 0;
 
+	static const uint64_t pow10[9] = { 1u, 10u, 100u, 1000u, 10000u, 100000u, 1000000u, 10000000u,
+					   100000000u };
+
+	/* eight digits at a time while eight bytes remain (more than 12 are
+	 * refused below, so the value's wrap past 19 does not matter) */
+	while (i + 8u <= n) {
+		uint64_t x = load8(s + i);
+
+		k = digit_run(x);
+		if (k > 0)
+			sec = sec * pow10[k] + digits_value(x, k);
+		i += k;
+		if (k < 8u)
+			break;
+	}
 	while (i < n && (d = (unsigned)(unsigned char)s[i] - '0') <= 9u) {
 		sec = sec * 10u + d;
 		i++;
@@ -125,11 +222,12 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	dot = i;
 	if (dot == 1 || dot - 1 > CANDUMP_SEC_DIGITS_MAX || n - dot < 9 || s[dot] != '.')
 		return 1;
-	for (k = 1; k <= 6; k++) {
-		d = (unsigned)(unsigned char)s[dot + k] - '0';
-		if (d > 9u)
+	{ /* s[dot + 1 .. dot + 8]: "uuuuuu) " */
+		uint64_t x = load8(s + dot + 1);
+
+		if (digit_run(x) < 6u)
 			return 1;
-		usec = usec * 10u + d;
+		usec = digits_value(x, 6);
 	}
 	if (s[dot + 7] != ')' || s[dot + 8] != ' ')
 		return 1;
@@ -158,7 +256,19 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	rest = n - i; /* hex pairs to the end, nothing after them */
 	if (rest % 2u != 0 || rest > 2u * CANFRAME_CLASSIC_MAX)
 		return 1;
-	for (k = 0, bad = 0; k < rest / 2u; k++, i += 2) {
+	if (rest == 2u * CANFRAME_CLASSIC_MAX) { /* the common frame: 16 digits, 8 at a time */
+		uint32_t first, second;
+
+		if (!hex8(load8(s + i), &first) || !hex8(load8(s + i + 8), &second))
+			return 1;
+		w = (uint64_t)second << 32 | first;
+		i += rest;
+		rest = 0;
+		k = CANFRAME_CLASSIC_MAX;
+	} else {
+		k = 0;
+	}
+	for (bad = 0; k < rest / 2u; k++, i += 2) {
 		/* a digit's value, or all ones for any other byte (bad then
 		 * above 0xFF): one test after the loop */
 		unsigned v = (hex_plus1[(unsigned char)s[i]] - 1u) << 4 | (hex_plus1[(unsigned char)s[i + 1]] - 1u);

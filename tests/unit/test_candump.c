@@ -520,6 +520,66 @@ static void test_format_set(void **state)
 	}
 }
 
+/* The fast path's eight-at-a-time reading against the general parser:
+ * every byte value at every position of common lines (seconds of 1 to 14
+ * digits, 0 to 8 data bytes, standard and extended ids), each line also
+ * cut short by one, ending where the line ends (no NUL after it: ASan in
+ * the sanitize build sees a read past it). */
+static void test_fast_path_every_byte(void **state)
+{
+	static const char *const seeds[] = {
+		"(1767225600.002000) vcan0 0B1#06002E003D00B6FF",
+		"(1767225600.002000) vcan0 18DAF110#06002e003d00b6ff",
+		"(5.123456) can0 123#0102030405060708",
+		"(12345678.999999) can0 7FF#A0B0C0D0E0F09a9F",
+		"(123456789012.000001) c 000#0000000000000000",
+		"(1234567890123.000001) c 000#0000000000000000",
+		"(12345678901234.000001) c 000#0000000000000000",
+		"(1.000000) can0 123#01020304050607",
+		"(1.000000) can0 123#",
+		"(99999999.000000) vcan0 123#0102",
+	};
+	unsigned compared = 0, parsed = 0;
+
+	(void)state;
+	for (size_t sd = 0; sd < sizeof(seeds) / sizeof(seeds[0]); sd++) {
+		size_t n0 = strlen(seeds[sd]);
+
+		for (size_t at = 0; at < n0; at++)
+			for (unsigned c = 0; c < 256; c++)
+				for (size_t cut = 0; cut < 2; cut++) {
+					struct candump_line f, g;
+					struct diag e, e2;
+					size_t n = n0 - cut;
+					char *line = malloc(n); /* exactly the line: a read past it is caught */
+					int r, r2;
+
+					assert_non_null(line);
+					memcpy(line, seeds[sd], n);
+					if (at < n)
+						line[at] = (char)c;
+					memset(&e, 0, sizeof(e));
+					memset(&e2, 0, sizeof(e2));
+					r = candump_parse(line, n, &f, &e);
+					r2 = candump_parse_reference(line, n, &g, &e2);
+					if (r != r2)
+						fail_msg("'%.*s': %d, the general parser %d", (int)n, line, r, r2);
+					if (r == 0) {
+						assert_frame_equal(&f, &g);
+						assert_memory_equal(f.frame.data, g.frame.data, sizeof(f.frame.data));
+						assert_memory_equal(f.ifname, g.ifname, sizeof(f.ifname));
+						parsed++;
+					} else if (r < 0) {
+						assert_int_equal(e.column, e2.column);
+						assert_string_equal(e.msg, e2.msg);
+					}
+					free(line);
+					compared++;
+				}
+	}
+	print_message("%u lines compared, %u parsed\n", compared, parsed);
+}
+
 /* Random mutations of valid lines (run under ASan in the sanitize build):
  * every result is a frame that formats and parses back to itself, a skip,
  * or an error whose column lies on the line; and candump_parse (its fast
@@ -892,6 +952,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_random_roundtrip),
 		cmocka_unit_test(test_format_printf),
 		cmocka_unit_test(test_format_set),
+		cmocka_unit_test(test_fast_path_every_byte),
 		cmocka_unit_test(test_mutations),
 		cmocka_unit_test(test_reader),
 		cmocka_unit_test(test_reader_blocks),
