@@ -496,16 +496,22 @@ static void put_byte(char *p, uint8_t v)
 	memcpy(p, &hex_pairs[2u * v], 2);
 }
 
-/* len data bytes as hex; a classic frame's 8 written out, a fixed count
- * the compiler lays out without a loop. */
+/* len data bytes as hex; a classic frame's 8 written out without a loop
+ * (the compiler kept the loop of a fixed 8). */
 static size_t put_data(char *p, const uint8_t *data, unsigned len)
 {
 	unsigned k;
 
-	if (len == CANFRAME_CLASSIC_MAX) {
-		for (k = 0; k < CANFRAME_CLASSIC_MAX; k++)
-			put_byte(p + 2u * k, data[k]);
-		return 2u * CANFRAME_CLASSIC_MAX;
+	if (len == 8u) {
+		put_byte(p, data[0]);
+		put_byte(p + 2, data[1]);
+		put_byte(p + 4, data[2]);
+		put_byte(p + 6, data[3]);
+		put_byte(p + 8, data[4]);
+		put_byte(p + 10, data[5]);
+		put_byte(p + 12, data[6]);
+		put_byte(p + 14, data[7]);
+		return 16;
 	}
 	for (k = 0; k < len; k++)
 		put_byte(p + 2u * k, data[k]);
