@@ -583,14 +583,16 @@ static void count_encoded(struct service *s, struct service_output *o, uint64_t 
 
 /* The estimate frames for est with status bits status, stamped t_us. */
 static void emit(struct service *s, const struct observer_output *est, uint32_t status,
-		 int64_t t_us, struct service_out *ret)
+		 int64_t t_us, bool have_learned, struct service_out *ret)
 {
 	double si[CONFIG_EST_X_MAX], phys[CONFIG_EST_X_MAX];
 	uint64_t sat, failed;
 	int i, c, n_enc;
 
-	/* The sensor zeros as learned so far (a held frame too: they move slowly). */
-	observer_learned_get(&s->obs, &ret->learned);
+	/* The sensor zeros as learned so far (a held frame too: they move
+	 * slowly); have_learned: the step put them in ret->learned already. */
+	if (!have_learned)
+		observer_learned_get(&s->obs, &ret->learned);
 	estimates_si(est, &ret->learned, status, si);
 	for (i = 0; i < s->n_outputs && ret->n < SERVICE_OUT_MAX; i++) {
 		struct service_output *o = &s->outputs[i];
@@ -707,7 +709,8 @@ static void fill_input(const struct service *s, int64_t t_us, int64_t dt_us,
 /* The plausibility checks and the consistency monitor on this step's
  * inputs and estimate: their status bits (each of which clears VALID). */
 static uint32_t monitors_step(struct service *s, const struct observer_sample *in,
-			      const struct observer_output *est, bool est_ok, int64_t t_us)
+			      const struct observer_output *est, const struct observer_learned *l, bool est_ok,
+			      int64_t t_us)
 {
 	static const uint32_t bit[PLAUS_X_MAX] = {
 		[PLAUS_YAW_WHEELS] = SERVICE_STATUS_IMPL_YAW_WHEELS,
@@ -720,7 +723,6 @@ static uint32_t monitors_step(struct service *s, const struct observer_sample *i
 		[PLAUS_YAW_JOINT] = SERVICE_STATUS_IMPL_YAW_WHEELS, /* the yaw rate against all its witnesses */
 	};
 	struct plaus_input p;
-	struct observer_learned l;
 	uint32_t tripped, status = 0;
 	int i;
 
@@ -739,13 +741,12 @@ static uint32_t monitors_step(struct service *s, const struct observer_sample *i
 	p.vg_mps = (double)est->vg_mps;
 	p.beta_rad = (double)est->beta_rad;
 	p.est_ok = est_ok;
-	observer_learned_get(&s->obs, &l);
-	p.yaw_zero_rps = (double)l.value[OBS_LEARN_YAW_ZERO];
-	p.yaw_zero_sd_rps = (double)l.sd[OBS_LEARN_YAW_ZERO];
-	p.steer_zero_rad = (double)l.value[OBS_LEARN_STEER_ZERO];
-	p.steer_zero_sd_rad = (double)l.sd[OBS_LEARN_STEER_ZERO];
-	p.understeer = (double)l.value[OBS_LEARN_UNDERSTEER];
-	p.understeer_sd = (double)l.sd[OBS_LEARN_UNDERSTEER];
+	p.yaw_zero_rps = (double)l->value[OBS_LEARN_YAW_ZERO];
+	p.yaw_zero_sd_rps = (double)l->sd[OBS_LEARN_YAW_ZERO];
+	p.steer_zero_rad = (double)l->value[OBS_LEARN_STEER_ZERO];
+	p.steer_zero_sd_rad = (double)l->sd[OBS_LEARN_STEER_ZERO];
+	p.understeer = (double)l->value[OBS_LEARN_UNDERSTEER];
+	p.understeer_sd = (double)l->sd[OBS_LEARN_UNDERSTEER];
 	tripped = plaus_step(&s->plaus, &p, t_us);
 	for (i = 0; i < PLAUS_X_MAX; i++)
 		if (tripped & (1u << i))
@@ -776,7 +777,7 @@ static void step(struct service *s, int64_t t_us, struct service_out *ret)
 			/* Keep the consumers informed: the held estimate, not valid. */
 			s->n.steps_skipped++;
 			if (s->ever_stepped)
-				emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, ret);
+				emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, false, ret);
 			return;
 		}
 		s->lost = false;
@@ -808,7 +809,10 @@ static void step(struct service *s, int64_t t_us, struct service_out *ret)
 		status |= SERVICE_STATUS_LEARNING;
 	if (h.degraded || (est.status & OBS_STATUS_INPUT_REJECTED))
 		status |= SERVICE_STATUS_INPUT_DEGRADED;
-	monitors = monitors_step(s, &in, &est,
+	/* what was learned, once for the monitors and the frames (nothing
+	 * between them touches the observer) */
+	observer_learned_get(&s->obs, &ret->learned);
+	monitors = monitors_step(s, &in, &est, &ret->learned,
 				 k == 0 && (est.status & OBS_STATUS_UPDATED) &&
 					 !(est.status & OBS_STATUS_LOW_SPEED),
 				 t_us);
@@ -825,7 +829,7 @@ static void step(struct service *s, int64_t t_us, struct service_out *ret)
 	s->last = est;
 	s->next_heartbeat_us = INT64_MAX;
 	ret->stepped = true;
-	emit(s, &est, status, t_us, ret);
+	emit(s, &est, status, t_us, true, ret);
 }
 
 static void out_clear(struct service_out *ret)
@@ -943,7 +947,7 @@ int service_on_timer(struct service *s, int64_t t_us, struct service_out *ret)
 		s->next_heartbeat_us = t_us;
 	if (t_us >= s->next_heartbeat_us) {
 		s->n.heartbeats++;
-		emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, ret);
+		emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, false, ret);
 		s->next_heartbeat_us += s->heartbeat_us;
 		if (s->next_heartbeat_us <= t_us)
 			s->next_heartbeat_us = t_us + s->heartbeat_us;
