@@ -200,7 +200,7 @@ int64_t codec_raw_integer(const struct dbc_signal *sig, uint64_t bits)
 	return (int64_t)bits;
 }
 
-double codec_raw_value(const struct dbc_signal *sig, uint64_t bits)
+static inline double raw_value(const struct dbc_signal *sig, uint64_t bits)
 {
 	if (sig->value_type == DBC_VALUE_FLOAT32) {
 		uint32_t w = (uint32_t)bits;
@@ -218,13 +218,22 @@ double codec_raw_value(const struct dbc_signal *sig, uint64_t bits)
 	return (double)bits;
 }
 
-double codec_physical(const struct dbc_signal *sig, uint64_t bits)
+double codec_raw_value(const struct dbc_signal *sig, uint64_t bits)
 {
-	double raw = codec_raw_value(sig, bits);
+	return raw_value(sig, bits);
+}
+
+static inline double physical_of_raw(const struct dbc_signal *sig, double raw)
+{
 	if (sig->factor == 1.0 && sig->offset == 0.0)
 		return raw;
 	double scaled = raw * sig->factor; /* two statements: no fused multiply-add */
 	return scaled + sig->offset;
+}
+
+double codec_physical(const struct dbc_signal *sig, uint64_t bits)
+{
+	return physical_of_raw(sig, raw_value(sig, bits));
 }
 
 /* Does the raw value of a multiplexer select sig? */
@@ -513,6 +522,20 @@ uint64_t codec_word_load(const uint8_t *data, size_t len)
 	for (size_t k = 0; k < len; k++)
 		w |= (uint64_t)data[k] << (8u * k);
 	return w;
+}
+
+int codec_field_value_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits,
+			   double *ret_raw, double *ret_physical)
+{
+	uint64_t bits;
+	int r = codec_field_get_word(fl, word, len, &bits);
+
+	if (r < 0)
+		return r;
+	*ret_bits = bits;
+	*ret_raw = raw_value(fl->sig, bits);
+	*ret_physical = physical_of_raw(fl->sig, *ret_raw);
+	return 0;
 }
 
 int codec_field_get_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits)

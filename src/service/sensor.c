@@ -132,13 +132,18 @@ enum sensor_verdict sensor_sample(struct sensor_channel *ch, const uint8_t *data
 		if (bits == ch->qualifier_bad)
 			return reject(ch, SENSOR_QUALIFIER);
 	}
-	if (get(ch, &ch->f_sig, w, data, len, &bits) < 0)
-		return reject(ch, SENSOR_IMPLAUSIBLE);
-	raw = codec_raw_value(ch->sig, bits);
+	if (ch->word) { /* the bits, raw and physical value in one call */
+		if (codec_field_value_word(&ch->f_sig, w, len, &bits, &raw, &phys) < 0)
+			return reject(ch, SENSOR_IMPLAUSIBLE);
+	} else {
+		if (codec_field_get(&ch->f_sig, data, len, &bits) < 0)
+			return reject(ch, SENSOR_IMPLAUSIBLE);
+		raw = codec_raw_value(ch->sig, bits);
+		phys = codec_physical(ch->sig, bits);
+	}
 	for (i = 0; i < ch->n_na; i++)
 		if (raw == (double)ch->na_raw[i])
 			return reject(ch, SENSOR_NOT_AVAILABLE);
-	phys = codec_physical(ch->sig, bits);
 	if (ch->add) {
 		uint64_t ab;
 

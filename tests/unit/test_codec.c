@@ -523,6 +523,23 @@ static void word_compare(const struct codec_field *fl, double phys)
 
 		if (fl->sig->mux_parent >= 0) /* multiplexed: the word getter is not for it */
 			qa = -EINVAL;
+		if (qa == qb) { /* ... and with the values */
+			uint64_t gc = 7;
+			double raw = 1.5, value = 2.5;
+			int qc = codec_field_value_word(fl, w, use, &gc, &raw, &value);
+
+			if (qc != qb)
+				fail_msg("value_word %d, get_word %d", qc, qb);
+			if (qc == 0) {
+				double want_raw = codec_raw_value(fl->sig, gb), want = codec_physical(fl->sig, gb);
+
+				assert_true(gc == gb);
+				assert_memory_equal(&raw, &want_raw, sizeof(raw)); /* NaN bits too */
+				assert_memory_equal(&value, &want, sizeof(value));
+			} else {
+				assert_true(gc == 7 && raw == 1.5 && value == 2.5);
+			}
+		}
 		if (qa != qb || (qa == 0 && ga != gb))
 			fail_msg("get: signal %s (start %u length %u %s): general %d %" PRIx64 ", word %d %" PRIx64,
 				 fl->sig->name[0] ? fl->sig->name : "(geometry)", (unsigned)fl->sig->start_bit,

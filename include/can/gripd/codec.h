@@ -148,6 +148,12 @@ int codec_field_encode_word(const struct codec_field *fl, double physical, uint6
  * field without word or a multiplexed one. */
 int codec_field_get_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits);
 
+/* codec_field_get_word, and of the bits codec_raw_value and codec_physical
+ * (the same values) in the same call: a sensor's reading is one call.
+ * Outputs untouched on failure. */
+int codec_field_value_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits,
+			   double *ret_raw, double *ret_physical);
+
 /* codec_field_encode_word on fields[i] with physical[i] for i in 0..n, in
  * that order (a later field's bits over an earlier one's): the same word,
  * and bit i of *ret_saturated / *ret_failed set where field i's call
