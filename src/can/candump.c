@@ -539,6 +539,21 @@ static const char digit_pairs[] = "000102030405060708091011121314151617181920212
 				  "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
 				  "8081828384858687888990919293949596979899";
 
+static unsigned count_leading_zeros(uint64_t v) /* v != 0 */
+{
+#if defined(__GNUC__) || defined(__clang__)
+	return (unsigned)__builtin_clzll(v);
+#else
+	unsigned n = 0;
+
+	while (!(v >> 63)) {
+		v <<= 1;
+		n++;
+	}
+	return n;
+#endif
+}
+
 /* v in decimal, left-padded with zeros to width digits: the number of
  * digits counted first, then written from the right two at a time (the
  * padding falls out: v is 0 by then). */
@@ -551,10 +566,15 @@ static size_t put_dec(char *p, uint64_t v, unsigned width)
 		UINT64_C(10000000000000000), UINT64_C(100000000000000000),
 		UINT64_C(1000000000000000000), UINT64_C(10000000000000000000),
 	};
-	unsigned digits = 1, k;
+	unsigned digits, k;
 
-	while (digits < 20u && v >= pow10[digits])
+	/* the digits from the bit length (each bit 0.30103 digits, so
+	 * 1233 / 4096 of them), then one comparison to correct it */
+	digits = v ? ((64u - (unsigned)count_leading_zeros(v)) * 1233u >> 12) + 1u : 1u;
+	if (digits < 20u && v >= pow10[digits])
 		digits++;
+	else if (digits > 1u && v < pow10[digits - 1u])
+		digits--;
 	if (digits < width)
 		digits = width;
 	for (k = digits; k >= 2u; k -= 2u) {
@@ -714,6 +734,9 @@ static size_t frame_text_len(const struct candump_line *l, const struct canframe
 	return n + (l->dir ? 2u : 0u);
 }
 
+#define PREFIX_COPY 32
+_Static_assert(PREFIX_COPY <= CANDUMP_TEXT_MAX, "the prefix buffer holds PREFIX_COPY bytes");
+
 int candump_format_set(const struct candump_line *l, const struct canframe *frames, size_t n_frames,
 		       char *buf, size_t size)
 {
@@ -732,7 +755,13 @@ int candump_format_set(const struct candump_line *l, const struct canframe *fram
 	if (need > size)
 		return -ENOSPC;
 	for (i = 0; i < n_frames; i++) {
-		memcpy(buf + n, prefix, np);
+		/* a fixed 32 bytes where the prefix is shorter and the buffer has
+		 * room (the frame's text overwrites the rest): a few moves
+		 * instead of a call per line */
+		if (np <= PREFIX_COPY && size - n >= PREFIX_COPY)
+			memcpy(buf + n, prefix, PREFIX_COPY);
+		else
+			memcpy(buf + n, prefix, np);
 		n += np;
 		n += put_frame(buf + n, l, &frames[i]);
 		buf[n++] = '\n';

@@ -368,7 +368,17 @@ static void test_format_printf(void **state)
 		unsigned long long sec;
 
 		memset(&l, 0, sizeof(l));
-		switch (rand() % 4) {
+		switch (iter < 72 ? 4 : rand() % 4) {
+		case 4: { /* first the seconds either side of each power of ten, 1 to 10^11 */
+			uint64_t p10 = 1;
+
+			for (k = 0; k < iter / 6; k++)
+				p10 *= 10u;
+			f->time_us = (p10 + (uint64_t)(iter % 3) - 1u) * 1000000u + (uint64_t)rand() % 1000000u;
+			if (iter % 6 >= 3) /* and the microseconds' ends */
+				f->time_us = f->time_us / 1000000u * 1000000u + (iter % 2 ? 999999u : 0u);
+			break;
+		}
 		case 0: f->time_us = (uint64_t)rand() % 2000000u; break;
 		case 1: f->time_us = UINT64_C(999999999999999999) - (uint64_t)rand() % 1000u; break;
 		default: f->time_us = ((uint64_t)rand() << 24 ^ (uint64_t)rand()) % UINT64_C(1000000000000000); break;
