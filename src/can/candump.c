@@ -104,6 +104,88 @@ static int parse_data(const char *s, size_t n, size_t *pos, uint8_t *data, unsig
 	return 0;
 }
 
+/* ---- Eight characters at a time (SWAR: the bytes of one 64-bit word,
+ * the line's first character in the lowest byte). Only where 8 bytes of the
+ * line remain: the line need not end in a NUL or lie in a larger buffer. */
+
+#define ONES UINT64_C(0x0101010101010101)
+
+static uint64_t load8(const char *s)
+{
+	uint64_t x = 0;
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+	memcpy(&x, s, sizeof(x));
+#else
+	for (unsigned k = 0; k < 8u; k++)
+		x |= (uint64_t)(unsigned char)s[k] << (8u * k);
+#endif
+	return x;
+}
+
+/* The index of the lowest byte of m with a bit set (m != 0). */
+static unsigned first_flagged(uint64_t m)
+{
+#if defined(__GNUC__) || defined(__clang__)
+	return (unsigned)__builtin_ctzll(m) / 8u;
+#else
+	unsigned k = 0;
+
+	while (!(m >> (8u * k) & 0xFFu))
+		k++;
+	return k;
+#endif
+}
+
+/* How many of x's bytes, from the first, are decimal digits (0..8). With
+ * t = x ^ '0' per byte a digit is a byte of 0..9; t + 6 has its high
+ * nibble set exactly where t > 9, as t itself where t > 15. A byte of t
+ * from 0xFA on carries into the next byte, which lies after the first
+ * non-digit and does not count. */
+static unsigned digit_run(uint64_t x)
+{
+	uint64_t t = x ^ (0x30u * ONES);
+	uint64_t bad = ((t + 6u * ONES) | t) & (0xF0u * ONES);
+
+	return bad ? first_flagged(bad) : 8u;
+}
+
+/* The value of the first n (1..8) digits of x, whose bytes are digits. */
+static uint64_t digits_value(uint64_t x, unsigned n)
+{
+	uint64_t v = (x ^ (0x30u * ONES)) << (8u * (8u - n)); /* leading zeros for the missing */
+
+	v = (v * 10u + (v >> 8)) & UINT64_C(0x00FF00FF00FF00FF);  /* pairs */
+	v = (v * 100u + (v >> 16)) & UINT64_C(0x0000FFFF0000FFFF); /* fours */
+	return (v * 10000u + (v >> 32)) & UINT64_C(0xFFFFFFFF);
+}
+
+/* Bytes in [lo, hi] of a word whose bytes are below 0x80: bit 7 set there.
+ * Adding 0x80 - lo (or 0x7F - hi) leaves each byte below 0x100: no carry. */
+static uint64_t bytes_in(uint64_t x, unsigned lo, unsigned hi)
+{
+	return (x + (0x80u - lo) * ONES) & ~(x + (0x7Fu - hi) * ONES) & (0x80u * ONES);
+}
+
+/* Eight hex digits as four bytes (the first pair the lowest byte), or
+ * false if any of the eight is not one. */
+static bool hex8(uint64_t x, uint32_t *ret)
+{
+	uint64_t y = x | (0x20u * ONES); /* 'A'..'F' as 'a'..'f' */
+	uint64_t nib, v;
+
+	if (x & (0x80u * ONES))
+		return false;
+	if ((bytes_in(x, '0', '9') | bytes_in(y, 'a', 'f')) != 0x80u * ONES)
+		return false;
+	/* a digit's value: its low nibble, plus 9 for a letter (bit 6) */
+	nib = (x & (0x0Fu * ONES)) + 9u * (x >> 6 & ONES);
+	v = (nib << 4 | nib >> 8) & UINT64_C(0x00FF00FF00FF00FF);
+	v = (v | v >> 8) & UINT64_C(0x0000FFFF0000FFFF);
+	*ret = (uint32_t)(v | v >> 16);
+	return true;
+}
+
 /* The common line, "(sec.usec) ifname III#DD..." (or 8 digits of id) with
  * single blanks, a classic data frame of a standard or extended id and no
  * mark, read in one pass without the general parser's bookkeeping. s[0] is
@@ -118,6 +200,21 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	unsigned d, k, hi, digits, bad;
 	uint8_t flags = 0;
 
+	static const uint64_t pow10[9] = { 1u, 10u, 100u, 1000u, 10000u, 100000u, 1000000u, 10000000u,
+					   100000000u };
+
+	/* eight digits at a time while eight bytes remain (more than 12 are
+	 * refused below, so the value's wrap past 19 does not matter) */
+	while (i + 8u <= n) {
+		uint64_t x = load8(s + i);
+
+		k = digit_run(x);
+		if (k > 0)
+			sec = sec * pow10[k] + digits_value(x, k);
+		i += k;
+		if (k < 8u)
+			break;
+	}
 	while (i < n && (d = (unsigned)(unsigned char)s[i] - '0') <= 9u) {
 		sec = sec * 10u + d;
 		i++;
@@ -125,11 +222,12 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	dot = i;
 	if (dot == 1 || dot - 1 > CANDUMP_SEC_DIGITS_MAX || n - dot < 9 || s[dot] != '.')
 		return 1;
-	for (k = 1; k <= 6; k++) {
-		d = (unsigned)(unsigned char)s[dot + k] - '0';
-		if (d > 9u)
+	{ /* s[dot + 1 .. dot + 8]: "uuuuuu) " */
+		uint64_t x = load8(s + dot + 1);
+
+		if (digit_run(x) < 6u)
 			return 1;
-		usec = usec * 10u + d;
+		usec = digits_value(x, 6);
 	}
 	if (s[dot + 7] != ')' || s[dot + 8] != ' ')
 		return 1;
@@ -158,7 +256,19 @@ static int parse_common(const char *s, size_t n, struct candump_line *ret)
 	rest = n - i; /* hex pairs to the end, nothing after them */
 	if (rest % 2u != 0 || rest > 2u * CANFRAME_CLASSIC_MAX)
 		return 1;
-	for (k = 0, bad = 0; k < rest / 2u; k++, i += 2) {
+	if (rest == 2u * CANFRAME_CLASSIC_MAX) { /* the common frame: 16 digits, 8 at a time */
+		uint32_t first, second;
+
+		if (!hex8(load8(s + i), &first) || !hex8(load8(s + i + 8), &second))
+			return 1;
+		w = (uint64_t)second << 32 | first;
+		i += rest;
+		rest = 0;
+		k = CANFRAME_CLASSIC_MAX;
+	} else {
+		k = 0;
+	}
+	for (bad = 0; k < rest / 2u; k++, i += 2) {
 		/* a digit's value, or all ones for any other byte (bad then
 		 * above 0xFF): one test after the loop */
 		unsigned v = (hex_plus1[(unsigned char)s[i]] - 1u) << 4 | (hex_plus1[(unsigned char)s[i + 1]] - 1u);
@@ -370,27 +480,79 @@ static int parse_general(const char *s, size_t n, struct candump_line *ret, stru
 	return 0;
 }
 
-/* Two upper-case hex digits of a byte, by a lookup: a frame's data is
- * most of its line. */
+/* "00" to "FF": a byte's two upper-case hex digits in one lookup (a
+ * frame's data is most of its line). */
+static const char hex_pairs[] = "000102030405060708090A0B0C0D0E0F101112131415161718191A1B1C1D1E1F"
+				"202122232425262728292A2B2C2D2E2F303132333435363738393A3B3C3D3E3F"
+				"404142434445464748494A4B4C4D4E4F505152535455565758595A5B5C5D5E5F"
+				"606162636465666768696A6B6C6D6E6F707172737475767778797A7B7C7D7E7F"
+				"808182838485868788898A8B8C8D8E8F909192939495969798999A9B9C9D9E9F"
+				"A0A1A2A3A4A5A6A7A8A9AAABACADAEAFB0B1B2B3B4B5B6B7B8B9BABBBCBDBEBF"
+				"C0C1C2C3C4C5C6C7C8C9CACBCCCDCECFD0D1D2D3D4D5D6D7D8D9DADBDCDDDEDF"
+				"E0E1E2E3E4E5E6E7E8E9EAEBECEDEEEFF0F1F2F3F4F5F6F7F8F9FAFBFCFDFEFF";
+
 static void put_byte(char *p, uint8_t v)
 {
-	p[0] = hex_upper[v >> 4];
-	p[1] = hex_upper[v & 0xFu];
+	memcpy(p, &hex_pairs[2u * v], 2);
 }
 
-static size_t put_hex(char *p, uint32_t v, unsigned digits)
+/* len data bytes as hex; a classic frame's 8 written out without a loop
+ * (the compiler kept the loop of a fixed 8). */
+static size_t put_data(char *p, const uint8_t *data, unsigned len)
 {
 	unsigned k;
 
-	for (k = 0; k < digits; k++)
-		p[k] = hex_upper[(v >> (4u * (digits - 1u - k))) & 0xFu];
-	return digits;
+	if (len == 8u) {
+		put_byte(p, data[0]);
+		put_byte(p + 2, data[1]);
+		put_byte(p + 4, data[2]);
+		put_byte(p + 6, data[3]);
+		put_byte(p + 8, data[4]);
+		put_byte(p + 10, data[5]);
+		put_byte(p + 12, data[6]);
+		put_byte(p + 14, data[7]);
+		return 16;
+	}
+	for (k = 0; k < len; k++)
+		put_byte(p + 2u * k, data[k]);
+	return 2u * len;
+}
+
+/* An id: 3 hex digits (standard) or 8 (extended), a byte at a time after
+ * the odd digit of a standard one. */
+static size_t put_id(char *p, uint32_t v, bool extended)
+{
+	if (!extended) {
+		p[0] = hex_upper[(v >> 8) & 0xFu];
+		put_byte(p + 1, (uint8_t)v);
+		return 3;
+	}
+	put_byte(p, (uint8_t)(v >> 24));
+	put_byte(p + 2, (uint8_t)(v >> 16));
+	put_byte(p + 4, (uint8_t)(v >> 8));
+	put_byte(p + 6, (uint8_t)v);
+	return 8;
 }
 
 /* "00" to "99": two decimal digits per division. */
 static const char digit_pairs[] = "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
 				  "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
 				  "8081828384858687888990919293949596979899";
+
+static unsigned count_leading_zeros(uint64_t v) /* v != 0 */
+{
+#if defined(__GNUC__) || defined(__clang__)
+	return (unsigned)__builtin_clzll(v);
+#else
+	unsigned n = 0;
+
+	while (!(v >> 63)) {
+		v <<= 1;
+		n++;
+	}
+	return n;
+#endif
+}
 
 /* v in decimal, left-padded with zeros to width digits: the number of
  * digits counted first, then written from the right two at a time (the
@@ -404,10 +566,15 @@ static size_t put_dec(char *p, uint64_t v, unsigned width)
 		UINT64_C(10000000000000000), UINT64_C(100000000000000000),
 		UINT64_C(1000000000000000000), UINT64_C(10000000000000000000),
 	};
-	unsigned digits = 1, k;
+	unsigned digits, k;
 
-	while (digits < 20u && v >= pow10[digits])
+	/* the digits from the bit length (each bit 0.30103 digits, so
+	 * 1233 / 4096 of them), then one comparison to correct it */
+	digits = v ? ((64u - (unsigned)count_leading_zeros(v)) * 1233u >> 12) + 1u : 1u;
+	if (digits < 20u && v >= pow10[digits])
 		digits++;
+	else if (digits > 1u && v < pow10[digits - 1u])
+		digits--;
 	if (digits < width)
 		digits = width;
 	for (k = digits; k >= 2u; k -= 2u) {
@@ -420,6 +587,18 @@ static size_t put_dec(char *p, uint64_t v, unsigned width)
 	if (k == 1u)
 		p[0] = (char)('0' + v % 10u);
 	return digits;
+}
+
+/* The microseconds, 0..999999, as candump writes them: exactly 6 digits,
+ * three pairs. */
+static size_t put_usec(char *p, uint32_t v)
+{
+	uint32_t a = v / 10000u, b = v / 100u % 100u, c = v % 100u;
+
+	memcpy(p, &digit_pairs[2u * a], 2);
+	memcpy(p + 2, &digit_pairs[2u * b], 2);
+	memcpy(p + 4, &digit_pairs[2u * c], 2);
+	return 6;
 }
 
 int candump_line_set(struct candump_line *ret, const struct canframe *f, const char *ifname)
@@ -477,7 +656,7 @@ static size_t put_prefix(char *p, const struct candump_line *l, size_t iflen)
 	p[n++] = '(';
 	n += put_dec(p + n, t / 1000000u, l->sec_digits);
 	p[n++] = '.';
-	n += put_dec(p + n, t % 1000000u, 6);
+	n += put_usec(p + n, (uint32_t)(t % 1000000u));
 	p[n++] = ')';
 	p[n++] = ' ';
 	memcpy(p + n, l->ifname, iflen);
@@ -492,12 +671,9 @@ static size_t put_frame(char *p, const struct candump_line *l, const struct canf
 	bool extended = f->flags & CANFRAME_EXTENDED, error = f->flags & CANFRAME_ERROR;
 	bool fd = f->flags & CANFRAME_FD, remote = f->flags & CANFRAME_REMOTE;
 	size_t n = 0;
-	unsigned k, nibble;
+	unsigned nibble;
 
-	if (extended)
-		n += put_hex(p + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), 8);
-	else
-		n += put_hex(p + n, f->id, 3);
+	n += put_id(p + n, f->id | (error ? CANDUMP_ERR_FLAG : 0u), extended);
 	p[n++] = '#';
 	if (fd) {
 		nibble = l->fd_flags_other & ~(CANDUMP_FD_BRS | CANDUMP_FD_ESI);
@@ -513,8 +689,7 @@ static size_t put_frame(char *p, const struct candump_line *l, const struct canf
 		if (f->len)
 			p[n++] = (char)('0' + f->len);
 	} else {
-		for (k = 0; k < f->len; k++, n += 2)
-			put_byte(p + n, f->data[k]);
+		n += put_data(p + n, f->data, f->len);
 		if (f->len8_dlc) {
 			p[n++] = '_';
 			p[n++] = hex_upper[f->len8_dlc];
@@ -559,6 +734,9 @@ static size_t frame_text_len(const struct candump_line *l, const struct canframe
 	return n + (l->dir ? 2u : 0u);
 }
 
+#define PREFIX_COPY 32
+_Static_assert(PREFIX_COPY <= CANDUMP_TEXT_MAX, "the prefix buffer holds PREFIX_COPY bytes");
+
 int candump_format_set(const struct candump_line *l, const struct canframe *frames, size_t n_frames,
 		       char *buf, size_t size)
 {
@@ -577,7 +755,13 @@ int candump_format_set(const struct candump_line *l, const struct canframe *fram
 	if (need > size)
 		return -ENOSPC;
 	for (i = 0; i < n_frames; i++) {
-		memcpy(buf + n, prefix, np);
+		/* a fixed 32 bytes where the prefix is shorter and the buffer has
+		 * room (the frame's text overwrites the rest): a few moves
+		 * instead of a call per line */
+		if (np <= PREFIX_COPY && size - n >= PREFIX_COPY)
+			memcpy(buf + n, prefix, PREFIX_COPY);
+		else
+			memcpy(buf + n, prefix, np);
 		n += np;
 		n += put_frame(buf + n, l, &frames[i]);
 		buf[n++] = '\n';

@@ -200,7 +200,7 @@ int64_t codec_raw_integer(const struct dbc_signal *sig, uint64_t bits)
 	return (int64_t)bits;
 }
 
-double codec_raw_value(const struct dbc_signal *sig, uint64_t bits)
+static inline double raw_value(const struct dbc_signal *sig, uint64_t bits)
 {
 	if (sig->value_type == DBC_VALUE_FLOAT32) {
 		uint32_t w = (uint32_t)bits;
@@ -218,13 +218,22 @@ double codec_raw_value(const struct dbc_signal *sig, uint64_t bits)
 	return (double)bits;
 }
 
-double codec_physical(const struct dbc_signal *sig, uint64_t bits)
+double codec_raw_value(const struct dbc_signal *sig, uint64_t bits)
 {
-	double raw = codec_raw_value(sig, bits);
+	return raw_value(sig, bits);
+}
+
+static inline double physical_of_raw(const struct dbc_signal *sig, double raw)
+{
 	if (sig->factor == 1.0 && sig->offset == 0.0)
 		return raw;
 	double scaled = raw * sig->factor; /* two statements: no fused multiply-add */
 	return scaled + sig->offset;
+}
+
+double codec_physical(const struct dbc_signal *sig, uint64_t bits)
+{
+	return physical_of_raw(sig, raw_value(sig, bits));
 }
 
 /* Does the raw value of a multiplexer select sig? */
@@ -389,6 +398,57 @@ int codec_encode(const struct dbc *db, const struct dbc_signal *sig, double phys
 	return w < 0 ? w : r;
 }
 
+/* The word's bytes the other way round: a Motorola field, contiguous in the
+ * big-endian word (frame byte 0 most significant), placed in the
+ * little-endian one. */
+static inline uint64_t swap_bytes(uint64_t x)
+{
+#if defined(__GNUC__) || defined(__clang__)
+	return __builtin_bswap64(x);
+#else
+	x = ((x & UINT64_C(0x00FF00FF00FF00FF)) << 8) | ((x >> 8) & UINT64_C(0x00FF00FF00FF00FF));
+	x = ((x & UINT64_C(0x0000FFFF0000FFFF)) << 16) | ((x >> 16) & UINT64_C(0x0000FFFF0000FFFF));
+	return (x << 32) | (x >> 32);
+#endif
+}
+
+/* Where the field lies in the message's word. Intel: value bit i is frame
+ * bit start + i, which is word bit start + i. Motorola: value bit i is at
+ * big-endian index msb + len - 1 - i (frame_bit()), which is bit
+ * 63 - (msb + len - 1 - i) of the big-endian word: the value shifted up by
+ * 64 - (msb + len) there, byte-swapped into the little-endian word. */
+static void word_place(struct codec_field *ret, const struct dbc_signal *sig)
+{
+	uint64_t field = ret->range.mask;
+
+	ret->word = ret->msg_len <= 8u && ret->need <= ret->msg_len;
+	ret->word_swap = false;
+	ret->word_shift = 0;
+	ret->word_mask = 0;
+	ret->offset = sig->offset;
+	ret->factor = sig->factor;
+	if (sig->factor == 0.0)
+		ret->word_kind = CODEC_WORD_REFUSED;
+	else if (sig->value_type != DBC_VALUE_INTEGER)
+		ret->word_kind = CODEC_WORD_FLOAT;
+	else if (sig->length <= 50u)
+		ret->word_kind = CODEC_WORD_INT_50;
+	else
+		ret->word_kind = CODEC_WORD_INT;
+	if (!ret->word)
+		return;
+	if (sig->byte_order == DBC_INTEL) {
+		ret->word_shift = (uint8_t)sig->start_bit;
+		ret->word_mask = field << ret->word_shift;
+	} else {
+		unsigned msb = 8u * (sig->start_bit / 8u) + 7u - sig->start_bit % 8u;
+
+		ret->word_swap = true;
+		ret->word_shift = (uint8_t)(64u - (msb + sig->length));
+		ret->word_mask = swap_bytes(field << ret->word_shift);
+	}
+}
+
 void codec_field_init(struct codec_field *ret, const struct dbc *db, const struct dbc_signal *sig)
 {
 	unsigned bit;
@@ -403,6 +463,7 @@ void codec_field_init(struct codec_field *ret, const struct dbc *db, const struc
 	ret->bit = (uint8_t)bit;
 	ret->step = (int8_t)step;
 	int_range(sig, &ret->range);
+	word_place(ret, sig);
 }
 
 int codec_field_get(const struct codec_field *fl, const uint8_t *data, size_t len, uint64_t *ret_bits)
@@ -443,4 +504,192 @@ int codec_field_encode(const struct codec_field *fl, double physical, uint8_t *d
 		return -EMSGSIZE;
 	put_runs(data, fl->byte, fl->step, fl->bit, fl->sig->length, bits);
 	return r;
+}
+
+uint64_t codec_word_load(const uint8_t *data, size_t len)
+{
+	uint64_t w = 0;
+
+	if (len >= 8u) { /* the common frame: one load */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+		memcpy(&w, data, sizeof(w));
+#else
+		for (unsigned k = 0; k < 8u; k++)
+			w |= (uint64_t)data[k] << (8u * k);
+#endif
+		return w;
+	}
+	for (size_t k = 0; k < len; k++)
+		w |= (uint64_t)data[k] << (8u * k);
+	return w;
+}
+
+int codec_field_value_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits,
+			   double *ret_raw, double *ret_physical)
+{
+	uint64_t bits;
+	int r = codec_field_get_word(fl, word, len, &bits);
+
+	if (r < 0)
+		return r;
+	*ret_bits = bits;
+	*ret_raw = raw_value(fl->sig, bits);
+	*ret_physical = physical_of_raw(fl->sig, *ret_raw);
+	return 0;
+}
+
+int codec_field_get_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits)
+{
+	if (!fl->word || fl->sig->mux_parent >= 0)
+		return -EINVAL;
+	if (len < fl->msg_len)
+		return -EMSGSIZE; /* the field lies within the message (word): no other length check */
+	if (fl->word_swap)
+		word = swap_bytes(word);
+	*ret_bits = (word >> fl->word_shift) & fl->range.mask;
+	return 0;
+}
+
+void codec_word_store(uint64_t word, uint8_t *data, size_t len)
+{
+	if (len >= 8u) { /* the common frame: one store */
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+		memcpy(data, &word, sizeof(word));
+#else
+		for (unsigned k = 0; k < 8u; k++)
+			data[k] = (uint8_t)(word >> (8u * k));
+#endif
+		return;
+	}
+	for (size_t k = 0; k < len; k++)
+		data[k] = (uint8_t)(word >> (8u * k));
+}
+
+/* nearbyint(x) without the library call, where no excess precision can
+ * spoil it: below 2^52, adding 2^52 with x's sign leaves no fraction bits,
+ * so the sum is x rounded to an integer in the current rounding mode (to
+ * even by default, as nearbyint), and taking 2^52 away again is exact; at
+ * 2^52 and above (and +-inf) x is an integer already. Only a zero's sign
+ * can differ (-0.3 gives +0), which no integer conversion sees. */
+static inline double round_to_integer(double x)
+{
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+	if (fabs(x) < 0x1p52) {
+		double c = copysign(0x1p52, x);
+		return (x + c) - c;
+	}
+	return x;
+#else
+	return nearbyint(x);
+#endif
+}
+
+/* int_to_bits with round_to_integer, and the conversion through int64_t
+ * (one instruction) wherever the range allows it. */
+static inline int int_to_bits_fast(const struct codec_int_range *r, double raw, uint64_t *ret_bits)
+{
+	if (isnan(raw))
+		return -EDOM;
+	raw = round_to_integer(raw);
+	if (raw < r->lo) {
+		*ret_bits = r->bits_lo;
+		return CODEC_SATURATED;
+	}
+	if (raw >= r->hi_excl) {
+		*ret_bits = r->bits_hi;
+		return CODEC_SATURATED;
+	}
+	if (r->hi_excl <= 0x1p63) /* every signed field, unsigned ones up to 63 bits */
+		*ret_bits = (uint64_t)(int64_t)raw; /* masked to the field by encode_word */
+	else
+		*ret_bits = (uint64_t)raw;
+	return 0;
+}
+
+/* int_to_bits for a field of up to 50 bits, whose range lies within
+ * +-2^49 (signed) or [0, 2^50): below 2^51 in magnitude, adding 1.5 * 2^52
+ * puts the sum in [2^52, 2^53), where the doubles are the integers, so the
+ * sum less 1.5 * 2^52 is the raw value rounded in the current rounding
+ * mode (nearbyint) whatever its sign; from 2^51 on the result still lies
+ * beyond the same end of the range as the value (the operations are
+ * monotonic), which is all saturation looks at; NaN fails both tests. */
+static inline int int50_to_bits(const struct codec_int_range *r, double raw, uint64_t *ret_bits)
+{
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+	double x = (raw + 0x1.8p52) - 0x1.8p52;
+
+	if (!(x >= r->lo)) {
+		if (isnan(raw))
+			return -EDOM;
+		*ret_bits = r->bits_lo;
+		return CODEC_SATURATED;
+	}
+	if (x >= r->hi_excl) {
+		*ret_bits = r->bits_hi;
+		return CODEC_SATURATED;
+	}
+	*ret_bits = (uint64_t)(int64_t)x; /* masked to the field by encode_word */
+	return 0;
+#else
+	return int_to_bits_fast(r, raw, ret_bits);
+#endif
+}
+
+/* codec_field_encode_word's work on a word held by value (in a register
+ * across a message's fields). */
+static inline int encode_word(const struct codec_field *fl, double physical, uint64_t *word)
+{
+	uint64_t bits, placed;
+	double raw;
+	int r;
+
+	raw = (physical - fl->offset) / fl->factor;
+	if (fl->word_kind == CODEC_WORD_INT_50) /* nearly every field: the test first */
+		r = int50_to_bits(&fl->range, raw, &bits);
+	else if (fl->word_kind == CODEC_WORD_INT)
+		r = int_to_bits_fast(&fl->range, raw, &bits);
+	else if (fl->word_kind == CODEC_WORD_FLOAT)
+		r = float_to_bits(fl->sig, raw, &bits);
+	else
+		return -EDOM; /* CODEC_WORD_REFUSED */
+	if (r < 0)
+		return r;
+	placed = (bits & fl->range.mask) << fl->word_shift;
+	if (fl->word_swap)
+		placed = swap_bytes(placed);
+	*word = (*word & ~fl->word_mask) | placed;
+	return r;
+}
+
+int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word)
+{
+	if (!fl->word)
+		return -EINVAL;
+	return encode_word(fl, physical, word);
+}
+
+int codec_fields_encode_word(const struct codec_field *fields, const double *physical, unsigned n,
+			     uint64_t *word, uint64_t *ret_saturated, uint64_t *ret_failed)
+{
+	uint64_t w = *word, sat = 0, failed = 0;
+	unsigned i;
+
+	if (n > 64u)
+		return -EINVAL;
+	for (i = 0; i < n; i++) {
+		int r;
+
+		if (!fields[i].word)
+			return -EINVAL; /* nothing written yet */
+		r = encode_word(&fields[i], physical[i], &w);
+
+		if (r == CODEC_SATURATED)
+			sat |= UINT64_C(1) << i;
+		else if (r < 0)
+			failed |= UINT64_C(1) << i;
+	}
+	*word = w;
+	*ret_saturated = sat;
+	*ret_failed = failed;
+	return 0;
 }

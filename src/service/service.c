@@ -234,6 +234,66 @@ static int check_ranges(const struct service *s, const struct gripd_config *c,
 	return 0;
 }
 
+/* The status bit each status estimate carries. */
+static const uint32_t status_bit[CONFIG_EST_X_MAX - CONFIG_EST_VALID] = {
+	[CONFIG_EST_VALID - CONFIG_EST_VALID] = SERVICE_STATUS_VALID,
+	[CONFIG_EST_MU_OBSERVABLE - CONFIG_EST_VALID] = SERVICE_STATUS_MU_OBSERVABLE,
+	[CONFIG_EST_INPUT_DEGRADED - CONFIG_EST_VALID] = SERVICE_STATUS_INPUT_DEGRADED,
+	[CONFIG_EST_FILTER_RESET - CONFIG_EST_VALID] = SERVICE_STATUS_FILTER_RESET,
+	[CONFIG_EST_MU_GATED - CONFIG_EST_VALID] = SERVICE_STATUS_MU_GATED,
+	[CONFIG_EST_LEARNING - CONFIG_EST_VALID] = SERVICE_STATUS_LEARNING,
+	[CONFIG_EST_IMPL_YAW_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_WHEELS,
+	[CONFIG_EST_IMPL_YAW_AY - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_YAW_AY,
+	[CONFIG_EST_IMPL_WHEELS - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_WHEELS,
+	[CONFIG_EST_IMPL_STEER - CONFIG_EST_VALID] = SERVICE_STATUS_IMPL_STEER,
+	[CONFIG_EST_OUT_OF_BOUNDS - CONFIG_EST_VALID] = SERVICE_STATUS_OUT_OF_BOUNDS,
+	[CONFIG_EST_INCONSISTENT - CONFIG_EST_VALID] = SERVICE_STATUS_INCONSISTENT,
+};
+_Static_assert(SERVICE_STATUS_INCONSISTENT == 1u << (SERVICE_STATUS_BITS - 1), "SERVICE_STATUS_BITS counts them");
+#define STATUS_HALF (SERVICE_STATUS_BITS / 2) /* status bits per status_word table */
+
+/* A status bit's field takes one of two values, 0 or 1, the same in every
+ * frame of a set: each encoded here once, as emit would, into its word
+ * bits, and OR'ed into the output's table of the six status bits it lies
+ * among (status_word). A frame's status fields are then two lookups,
+ * which gives what encoding them in turn gives when no two fields share a
+ * bit (the order, which decides a shared bit, does not matter then) and
+ * none saturates.
+ * outcheck.c refuses both at start-up, so status_or is set wherever the
+ * frame is a word; should either happen all the same, emit encodes the
+ * status fields as the values. */
+static void status_fields_init(struct service_output *o)
+{
+	uint64_t seen = 0;
+	int c, b;
+
+	o->status_or = o->word;
+	for (c = 0; c < o->n_carried && o->status_or; c++) {
+		if (o->field[c].word_mask & seen)
+			o->status_or = false;
+		seen |= o->field[c].word_mask;
+	}
+	memset(o->status_word, 0, sizeof(o->status_word));
+	for (c = o->n_values; c < o->n_carried && o->status_or; c++) {
+		int e = o->carried[c], k = 0;
+		uint64_t bits[2];
+		unsigned v, half;
+
+		for (b = 0; b < 2; b++) {
+			double phys = ((double)b - o->si_offset[e]) / o->si_scale[e];
+
+			bits[b] = 0;
+			if (codec_field_encode_word(&o->field[c], phys, &bits[b]) != 0)
+				o->status_or = false;
+		}
+		while (!(status_bit[e - CONFIG_EST_VALID] >> k & 1u))
+			k++;
+		half = (unsigned)k / STATUS_HALF;
+		for (v = 0; v < 1u << STATUS_HALF; v++)
+			o->status_word[half][v] |= bits[v >> (k % STATUS_HALF) & 1u];
+	}
+}
+
 static int init_outputs(struct service *s, const struct gripd_config *c, const struct dbc *db,
 			struct diag *err)
 {
@@ -255,14 +315,15 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 		o->e2e = co->e2e;
 		o->data_id = co->data_id_set ? co->data_id : (uint8_t)(dm->id & 0xFFu);
 		if (o->e2e == E2E_PROFILE_2) {
-			struct e2e_p2_config p;
+			struct e2e_p2_config *p = &o->p2;
 
-			e2e_p2_config_single(&p, o->data_id, o->length);
-			if (e2e_p2_validate(&p) < 0)
+			e2e_p2_config_single(p, o->data_id, o->length);
+			if (e2e_p2_validate(p) < 0)
 				return config_error_at(c, &co->where, err,
 						       "profile 2 does not fit message %s (%u bytes)",
 						       co->name, (unsigned)dm->length);
 		}
+		o->word = true;
 		for (e = 0; e < CONFIG_EST_X_MAX; e++) {
 			const struct dbc_signal *sig;
 			enum config_quantity q = config_estimate_quantity((enum config_estimate)e);
@@ -294,9 +355,13 @@ static int init_outputs(struct service *s, const struct gripd_config *c, const s
 						       config_estimate_name((enum config_estimate)e));
 			}
 			o->sig[e] = sig;
-			codec_field_init(&o->field[e], db, sig);
+			codec_field_init(&o->field[o->n_carried], db, sig);
+			o->word = o->word && o->field[o->n_carried].word;
+			if (e < CONFIG_EST_VALID)
+				o->n_values = o->n_carried + 1;
 			o->carried[o->n_carried++] = (uint8_t)e;
 		}
+		status_fields_init(o);
 	}
 	s->n_outputs = c->n_outputs;
 	return 0;
@@ -459,58 +524,76 @@ static struct health assess(const struct service *s, int64_t t_us)
 	return h;
 }
 
-static double estimate_si(const struct observer_output *est, const struct observer_learned *l,
-			  uint32_t status, int e)
+/* Every estimate in SI units (status bits 0 or 1), once per set: the
+ * frames carry some of them several times. */
+_Static_assert(CONFIG_EST_X_MAX == CONFIG_EST_INCONSISTENT + 1, "estimates_si sets every estimate");
+static void estimates_si(const struct observer_output *est, const struct observer_learned *l,
+			 uint32_t status, double *ret)
 {
-	switch (e) {
-	case CONFIG_EST_BETA: return (double)est->beta_rad;
-	case CONFIG_EST_BETA_SD: return (double)est->beta_sd_rad;
-	case CONFIG_EST_MU: return (double)est->mu;
-	case CONFIG_EST_MU_SD: return (double)est->mu_sd;
-	case CONFIG_EST_NIS: return (double)est->nis;
-	case CONFIG_EST_FY_FL: return (double)est->fy_n[VEHICLE_WHEEL_FL];
-	case CONFIG_EST_FY_FR: return (double)est->fy_n[VEHICLE_WHEEL_FR];
-	case CONFIG_EST_FY_RL: return (double)est->fy_n[VEHICLE_WHEEL_RL];
-	case CONFIG_EST_FY_RR: return (double)est->fy_n[VEHICLE_WHEEL_RR];
-	case CONFIG_EST_FY_SD_FL: return (double)est->fy_sd_n[VEHICLE_WHEEL_FL];
-	case CONFIG_EST_FY_SD_FR: return (double)est->fy_sd_n[VEHICLE_WHEEL_FR];
-	case CONFIG_EST_FY_SD_RL: return (double)est->fy_sd_n[VEHICLE_WHEEL_RL];
-	case CONFIG_EST_FY_SD_RR: return (double)est->fy_sd_n[VEHICLE_WHEEL_RR];
-	case CONFIG_EST_VG: return (double)est->vg_mps;
-	case CONFIG_EST_YAW_RATE: return (double)est->yaw_rate_rps;
-	case CONFIG_EST_MU_USED: return (double)est->mu_used;
-	case CONFIG_EST_C_FRONT: return (double)est->c_front;
-	case CONFIG_EST_C_FRONT_SD: return (double)est->c_front_sd;
-	case CONFIG_EST_C_REAR: return (double)est->c_rear;
-	case CONFIG_EST_C_REAR_SD: return (double)est->c_rear_sd;
-	case CONFIG_EST_YAW_RATE_ZERO: return (double)l->value[OBS_LEARN_YAW_ZERO];
-	case CONFIG_EST_STEER_ZERO: return (double)l->value[OBS_LEARN_STEER_ZERO];
-	case CONFIG_EST_AY_ZERO: return (double)l->value[OBS_LEARN_AY_ZERO];
-	case CONFIG_EST_AY_GAIN: return (double)l->value[OBS_LEARN_AY_GAIN];
-	case CONFIG_EST_VALID: return (status & SERVICE_STATUS_VALID) ? 1.0 : 0.0;
-	case CONFIG_EST_MU_OBSERVABLE: return (status & SERVICE_STATUS_MU_OBSERVABLE) ? 1.0 : 0.0;
-	case CONFIG_EST_INPUT_DEGRADED: return (status & SERVICE_STATUS_INPUT_DEGRADED) ? 1.0 : 0.0;
-	case CONFIG_EST_FILTER_RESET: return (status & SERVICE_STATUS_FILTER_RESET) ? 1.0 : 0.0;
-	case CONFIG_EST_MU_GATED: return (status & SERVICE_STATUS_MU_GATED) ? 1.0 : 0.0;
-	case CONFIG_EST_LEARNING: return (status & SERVICE_STATUS_LEARNING) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_YAW_WHEELS: return (status & SERVICE_STATUS_IMPL_YAW_WHEELS) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_YAW_AY: return (status & SERVICE_STATUS_IMPL_YAW_AY) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_WHEELS: return (status & SERVICE_STATUS_IMPL_WHEELS) ? 1.0 : 0.0;
-	case CONFIG_EST_IMPL_STEER: return (status & SERVICE_STATUS_IMPL_STEER) ? 1.0 : 0.0;
-	case CONFIG_EST_OUT_OF_BOUNDS: return (status & SERVICE_STATUS_OUT_OF_BOUNDS) ? 1.0 : 0.0;
-	case CONFIG_EST_INCONSISTENT: return (status & SERVICE_STATUS_INCONSISTENT) ? 1.0 : 0.0;
-	default: return 0.0;
+	int e;
+
+	ret[CONFIG_EST_BETA] = (double)est->beta_rad;
+	ret[CONFIG_EST_BETA_SD] = (double)est->beta_sd_rad;
+	ret[CONFIG_EST_MU] = (double)est->mu;
+	ret[CONFIG_EST_MU_SD] = (double)est->mu_sd;
+	ret[CONFIG_EST_NIS] = (double)est->nis;
+	ret[CONFIG_EST_FY_FL] = (double)est->fy_n[VEHICLE_WHEEL_FL];
+	ret[CONFIG_EST_FY_FR] = (double)est->fy_n[VEHICLE_WHEEL_FR];
+	ret[CONFIG_EST_FY_RL] = (double)est->fy_n[VEHICLE_WHEEL_RL];
+	ret[CONFIG_EST_FY_RR] = (double)est->fy_n[VEHICLE_WHEEL_RR];
+	ret[CONFIG_EST_FY_SD_FL] = (double)est->fy_sd_n[VEHICLE_WHEEL_FL];
+	ret[CONFIG_EST_FY_SD_FR] = (double)est->fy_sd_n[VEHICLE_WHEEL_FR];
+	ret[CONFIG_EST_FY_SD_RL] = (double)est->fy_sd_n[VEHICLE_WHEEL_RL];
+	ret[CONFIG_EST_FY_SD_RR] = (double)est->fy_sd_n[VEHICLE_WHEEL_RR];
+	ret[CONFIG_EST_VG] = (double)est->vg_mps;
+	ret[CONFIG_EST_YAW_RATE] = (double)est->yaw_rate_rps;
+	ret[CONFIG_EST_MU_USED] = (double)est->mu_used;
+	ret[CONFIG_EST_C_FRONT] = (double)est->c_front;
+	ret[CONFIG_EST_C_FRONT_SD] = (double)est->c_front_sd;
+	ret[CONFIG_EST_C_REAR] = (double)est->c_rear;
+	ret[CONFIG_EST_C_REAR_SD] = (double)est->c_rear_sd;
+	ret[CONFIG_EST_YAW_RATE_ZERO] = (double)l->value[OBS_LEARN_YAW_ZERO];
+	ret[CONFIG_EST_STEER_ZERO] = (double)l->value[OBS_LEARN_STEER_ZERO];
+	ret[CONFIG_EST_AY_ZERO] = (double)l->value[OBS_LEARN_AY_ZERO];
+	ret[CONFIG_EST_AY_GAIN] = (double)l->value[OBS_LEARN_AY_GAIN];
+	for (e = CONFIG_EST_VALID; e < CONFIG_EST_X_MAX; e++)
+		ret[e] = (status & status_bit[e - CONFIG_EST_VALID]) ? 1.0 : 0.0;
+}
+
+/* What encoding frame i (outputs[i]) did: the counters, and the first
+ * clamp of each estimate since service_init. sat / failed: bit c for
+ * carried[c]. */
+static void count_encoded(struct service *s, struct service_output *o, uint64_t sat, uint64_t failed,
+			  uint64_t *ret_first)
+{
+	int c;
+
+	for (c = 0; c < o->n_carried; c++) {
+		int e = o->carried[c];
+
+		if (sat >> c & 1u) {
+			s->n.encode_saturated++;
+			if (o->saturated[e]++ == 0)
+				*ret_first |= UINT64_C(1) << e;
+		} else if (failed >> c & 1u) {
+			s->n.encode_failed++;
+		}
 	}
 }
 
 /* The estimate frames for est with status bits status, stamped t_us. */
 static void emit(struct service *s, const struct observer_output *est, uint32_t status,
-		 int64_t t_us, struct service_out *ret)
+		 int64_t t_us, bool have_learned, struct service_out *ret)
 {
-	int i, c;
+	double si[CONFIG_EST_X_MAX], phys[CONFIG_EST_X_MAX];
+	uint64_t sat, failed;
+	int i, c, n_enc;
 
-	/* The sensor zeros as learned so far (a held frame too: they move slowly). */
-	observer_learned_get(&s->obs, &ret->learned);
+	/* The sensor zeros as learned so far (a held frame too: they move
+	 * slowly); have_learned: the step put them in ret->learned already. */
+	if (!have_learned)
+		observer_learned_get(&s->obs, &ret->learned);
+	estimates_si(est, &ret->learned, status, si);
 	for (i = 0; i < s->n_outputs && ret->n < SERVICE_OUT_MAX; i++) {
 		struct service_output *o = &s->outputs[i];
 		struct canframe *f = &ret->frames[ret->n];
@@ -521,24 +604,39 @@ static void emit(struct service *s, const struct observer_output *est, uint32_t 
 		f->id = o->id;
 		f->flags = (uint8_t)((o->extended ? CANFRAME_EXTENDED : 0u) | (o->fd ? CANFRAME_FD : 0u));
 		f->len = o->length;
-		for (c = 0; c < o->n_carried; c++) {
-			int e = o->carried[c], k;
-			double phys;
+		/* the values; the status bits too unless taken as encoded at start-up */
+		n_enc = o->status_or ? o->n_values : o->n_carried;
+		for (c = 0; c < n_enc; c++) {
+			int e = o->carried[c];
 
-			phys = (estimate_si(est, &ret->learned, status, e) - o->si_offset[e]) / o->si_scale[e];
-			k = codec_field_encode(&o->field[e], phys, f->data, f->len);
-			if (k == CODEC_SATURATED) {
-				s->n.encode_saturated++;
-				if (o->saturated[e]++ == 0)
-					ret->first_saturated[ret->n] |= UINT64_C(1) << e;
-			} else if (k < 0)
-				s->n.encode_failed++;
+			phys[c] = (si[e] - o->si_offset[e]) / o->si_scale[e];
 		}
-		if (o->e2e == E2E_PROFILE_2) {
-			struct e2e_p2_config p;
+		sat = failed = 0;
+		if (o->word) {
+			/* a frame of up to 8 bytes: every signal into one word, its
+			 * bytes stored once (the same bytes, codec.h) */
+			uint64_t word = 0;
 
-			e2e_p2_config_single(&p, o->data_id, o->length);
-			e2e_p2_protect(&p, f->data, f->len, o->counter);
+			if (codec_fields_encode_word(o->field, phys, (unsigned)n_enc, &word, &sat, &failed) < 0)
+				failed = ~UINT64_C(0); /* not reached: init checked every field */
+			if (o->status_or)
+				word |= o->status_word[0][status & ((1u << STATUS_HALF) - 1u)] |
+					o->status_word[1][status >> STATUS_HALF & ((1u << STATUS_HALF) - 1u)];
+			codec_word_store(word, f->data, f->len);
+		} else {
+			for (c = 0; c < o->n_carried; c++) {
+				int k = codec_field_encode(&o->field[c], phys[c], f->data, f->len);
+
+				if (k == CODEC_SATURATED)
+					sat |= UINT64_C(1) << c;
+				else if (k < 0)
+					failed |= UINT64_C(1) << c;
+			}
+		}
+		if (sat | failed)
+			count_encoded(s, o, sat, failed, &ret->first_saturated[ret->n]);
+		if (o->e2e == E2E_PROFILE_2) {
+			e2e_p2_protect(&o->p2, f->data, f->len, o->counter);
 			o->counter = (uint8_t)((o->counter + 1u) & 0x0Fu);
 		}
 		ret->n++;
@@ -611,7 +709,8 @@ static void fill_input(const struct service *s, int64_t t_us, int64_t dt_us,
 /* The plausibility checks and the consistency monitor on this step's
  * inputs and estimate: their status bits (each of which clears VALID). */
 static uint32_t monitors_step(struct service *s, const struct observer_sample *in,
-			      const struct observer_output *est, bool est_ok, int64_t t_us)
+			      const struct observer_output *est, const struct observer_learned *l, bool est_ok,
+			      int64_t t_us)
 {
 	static const uint32_t bit[PLAUS_X_MAX] = {
 		[PLAUS_YAW_WHEELS] = SERVICE_STATUS_IMPL_YAW_WHEELS,
@@ -624,7 +723,6 @@ static uint32_t monitors_step(struct service *s, const struct observer_sample *i
 		[PLAUS_YAW_JOINT] = SERVICE_STATUS_IMPL_YAW_WHEELS, /* the yaw rate against all its witnesses */
 	};
 	struct plaus_input p;
-	struct observer_learned l;
 	uint32_t tripped, status = 0;
 	int i;
 
@@ -643,13 +741,12 @@ static uint32_t monitors_step(struct service *s, const struct observer_sample *i
 	p.vg_mps = (double)est->vg_mps;
 	p.beta_rad = (double)est->beta_rad;
 	p.est_ok = est_ok;
-	observer_learned_get(&s->obs, &l);
-	p.yaw_zero_rps = (double)l.value[OBS_LEARN_YAW_ZERO];
-	p.yaw_zero_sd_rps = (double)l.sd[OBS_LEARN_YAW_ZERO];
-	p.steer_zero_rad = (double)l.value[OBS_LEARN_STEER_ZERO];
-	p.steer_zero_sd_rad = (double)l.sd[OBS_LEARN_STEER_ZERO];
-	p.understeer = (double)l.value[OBS_LEARN_UNDERSTEER];
-	p.understeer_sd = (double)l.sd[OBS_LEARN_UNDERSTEER];
+	p.yaw_zero_rps = (double)l->value[OBS_LEARN_YAW_ZERO];
+	p.yaw_zero_sd_rps = (double)l->sd[OBS_LEARN_YAW_ZERO];
+	p.steer_zero_rad = (double)l->value[OBS_LEARN_STEER_ZERO];
+	p.steer_zero_sd_rad = (double)l->sd[OBS_LEARN_STEER_ZERO];
+	p.understeer = (double)l->value[OBS_LEARN_UNDERSTEER];
+	p.understeer_sd = (double)l->sd[OBS_LEARN_UNDERSTEER];
 	tripped = plaus_step(&s->plaus, &p, t_us);
 	for (i = 0; i < PLAUS_X_MAX; i++)
 		if (tripped & (1u << i))
@@ -680,7 +777,7 @@ static void step(struct service *s, int64_t t_us, struct service_out *ret)
 			/* Keep the consumers informed: the held estimate, not valid. */
 			s->n.steps_skipped++;
 			if (s->ever_stepped)
-				emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, ret);
+				emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, false, ret);
 			return;
 		}
 		s->lost = false;
@@ -712,7 +809,10 @@ static void step(struct service *s, int64_t t_us, struct service_out *ret)
 		status |= SERVICE_STATUS_LEARNING;
 	if (h.degraded || (est.status & OBS_STATUS_INPUT_REJECTED))
 		status |= SERVICE_STATUS_INPUT_DEGRADED;
-	monitors = monitors_step(s, &in, &est,
+	/* what was learned, once for the monitors and the frames (nothing
+	 * between them touches the observer) */
+	observer_learned_get(&s->obs, &ret->learned);
+	monitors = monitors_step(s, &in, &est, &ret->learned,
 				 k == 0 && (est.status & OBS_STATUS_UPDATED) &&
 					 !(est.status & OBS_STATUS_LOW_SPEED),
 				 t_us);
@@ -729,7 +829,7 @@ static void step(struct service *s, int64_t t_us, struct service_out *ret)
 	s->last = est;
 	s->next_heartbeat_us = INT64_MAX;
 	ret->stepped = true;
-	emit(s, &est, status, t_us, ret);
+	emit(s, &est, status, t_us, true, ret);
 }
 
 static void out_clear(struct service_out *ret)
@@ -847,7 +947,7 @@ int service_on_timer(struct service *s, int64_t t_us, struct service_out *ret)
 		s->next_heartbeat_us = t_us;
 	if (t_us >= s->next_heartbeat_us) {
 		s->n.heartbeats++;
-		emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, ret);
+		emit(s, &s->last, SERVICE_STATUS_INPUT_DEGRADED, t_us, false, ret);
 		s->next_heartbeat_us += s->heartbeat_us;
 		if (s->next_heartbeat_us <= t_us)
 			s->next_heartbeat_us = t_us + s->heartbeat_us;

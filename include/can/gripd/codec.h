@@ -97,6 +97,28 @@ struct codec_field {
 	uint8_t bit;
 	int8_t step;      /* the byte of the next run of bits: +1 Intel, -1 Motorola */
 	struct codec_int_range range; /* integer signals */
+	/* The message as one 64-bit word (codec_field_encode_word): frame byte
+	 * k is bits 8k..8k+7 of the word. An Intel field is the value shifted
+	 * up by word_shift; a Motorola one runs the other way through the
+	 * bytes, so it is the value shifted up in the byte-swapped word. */
+	bool word;          /* the message (and so the signal) fits: msg_len <= 8 */
+	bool word_swap;     /* Motorola */
+	uint8_t word_shift;
+	uint8_t word_kind;  /* enum codec_word_kind: how the value becomes bits */
+	uint64_t word_mask; /* the field's bits in the word */
+	double offset, factor; /* the signal's, beside the rest */
+};
+
+/* How codec_field_encode_word turns a value into bits, chosen once. */
+enum codec_word_kind {
+	CODEC_WORD_REFUSED,  /* a zero factor: -EDOM */
+	CODEC_WORD_INT_50,   /* an integer field of up to 50 bits: raw values
+			      * that matter lie within +-2^50, rounded with one
+			      * add and subtract (codec.c) */
+	CODEC_WORD_INT,      /* a wider integer field */
+	CODEC_WORD_FLOAT,    /* float32 / float64 */
+	CODEC_WORD_X_MAX,
+	CODEC_WORD_INVALID = -1
 };
 
 /* sig must be one of db's signals. */
@@ -107,5 +129,37 @@ int codec_field_get(const struct codec_field *fl, const uint8_t *data, size_t le
 
 /* As codec_encode(fl->db, fl->sig, ...). */
 int codec_field_encode(const struct codec_field *fl, double physical, uint8_t *data, size_t len);
+
+/* The frame of a message of up to 8 bytes as one word and back: byte k is
+ * bits 8k..8k+7; bytes from len on read as 0 and are not written. */
+uint64_t codec_word_load(const uint8_t *data, size_t len);
+void codec_word_store(uint64_t word, uint8_t *data, size_t len);
+
+/* As codec_field_encode(fl, physical, data, fl->msg_len) on the frame
+ * *word holds (the same returns, and the same bits of the frame), for a
+ * field with fl->word set: the service encodes every signal of a message
+ * into one word and stores its bytes once. The general encoder stays the
+ * reference (test_codec compares the two). -EINVAL without fl->word. */
+int codec_field_encode_word(const struct codec_field *fl, double physical, uint64_t *word);
+
+/* As codec_field_get(fl, data, len, ...) with word = codec_word_load(data,
+ * len), for a field with fl->word and no multiplexer (a frame's fields
+ * then come out of one load): the same returns and bits; -EINVAL for a
+ * field without word or a multiplexed one. */
+int codec_field_get_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits);
+
+/* codec_field_get_word, and of the bits codec_raw_value and codec_physical
+ * (the same values) in the same call: a sensor's reading is one call.
+ * Outputs untouched on failure. */
+int codec_field_value_word(const struct codec_field *fl, uint64_t word, size_t len, uint64_t *ret_bits,
+			   double *ret_raw, double *ret_physical);
+
+/* codec_field_encode_word on fields[i] with physical[i] for i in 0..n, in
+ * that order (a later field's bits over an earlier one's): the same word,
+ * and bit i of *ret_saturated / *ret_failed set where field i's call
+ * would have returned CODEC_SATURATED / a negative errno. Returns 0, or
+ * -EINVAL (nothing written) for n > 64 or a field without word. */
+int codec_fields_encode_word(const struct codec_field *fields, const double *physical, unsigned n,
+			     uint64_t *word, uint64_t *ret_saturated, uint64_t *ret_failed);
 
 #endif

@@ -10,6 +10,7 @@
 #include "gripd/codec.h"
 #include "gripd/config.h"
 #include "gripd/consist.h"
+#include "gripd/e2e.h"
 #include "gripd/sensor.h"
 #include "gripd/observer.h"
 #include "gripd/plaus.h"
@@ -82,6 +83,7 @@ enum service_status {
 	 * monitor"); VALID is clear */
 	SERVICE_STATUS_INCONSISTENT = 1u << 11,
 };
+#define SERVICE_STATUS_BITS 12 /* the bits above: 0..11 */
 
 /* Cumulative counters of the service itself (the per-message and
  * per-input ones are in service.msgs[i].sup.n and service.channels[j].n). */
@@ -152,9 +154,19 @@ struct service_output {
 	uint8_t data_id;
 	uint8_t counter;                          /* alive counter of the next frame, 0..15 */
 	const struct dbc_signal *sig[CONFIG_EST_X_MAX]; /* NULL: not carried */
-	struct codec_field field[CONFIG_EST_X_MAX];   /* where sig[e] goes in the frame */
 	int n_carried;
 	uint8_t carried[CONFIG_EST_X_MAX];         /* the estimates with a signal, in order */
+	struct codec_field field[CONFIG_EST_X_MAX];   /* field[c]: where sig[carried[c]] goes */
+	bool word;                                /* every field has codec_field.word: the
+						   * frame is encoded as one word */
+	int n_values;                             /* carried[0..n_values): estimates; the
+						   * rest status bits */
+	bool status_or;                           /* word, and the status fields OR'ed in as
+						   * encoded at start-up (service.c) */
+	/* status_or: the status fields' word bits for status bits 0..5 and
+	 * 6..11, indexed by those six bits of service_out.status */
+	uint64_t status_word[2][1u << (SERVICE_STATUS_BITS / 2)];
+	struct e2e_p2_config p2;                  /* e2e == E2E_PROFILE_2: its configuration */
 	double si_scale[CONFIG_EST_X_MAX];        /* SI = physical * si_scale + si_offset */
 	double si_offset[CONFIG_EST_X_MAX];
 	uint32_t saturated[CONFIG_EST_X_MAX];     /* values clamped to each signal's field */
