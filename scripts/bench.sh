@@ -105,12 +105,13 @@ if [ -f "$rav4/comma2k19_rav4_2018-08-02_seg40_can0.log" ]; then
 	out=$(mktemp)
 	valgrind --tool=callgrind --callgrind-out-file="$out" "$gripd" "${args[@]}" --quiet >/dev/null 2>&1
 	total=$(sed -n 's/^totals: *//p; s/^summary: *//p' "$out" | head -n 1)
+	frames=$(summary_field "$line" "frames in")
 	echo "  the RAV4 minute: $(( total / sets )) instructions per filter step for the whole" \
-		"program ($total / $sets estimate sets, $(summary_field "$line" "frames in") frames)"
+		"program, $(( total / frames )) per input frame ($total / $sets estimate sets, $frames frames)"
 	if command -v callgrind_annotate >/dev/null; then
 		echo "  where they go (inclusive, per filter step):"
 		callgrind_annotate --inclusive=yes "$out" 2>/dev/null |
-			grep -E '[?]:(offline_run|candump_read_line|candump_parse|daemon_feed|service_on_frame|observer_step|emit|sensor_sample|write_out[.a-z0-9]*|service_next_deadline|daemon_load) ' |
+			grep -E '[?]:(offline_run|candump_read_line|candump_parse|candump_format_set|daemon_feed|service_on_frame|observer_step|emit|sensor_sample|plaus_step|write_out[.a-z0-9]*|service_next_deadline|daemon_load) ' |
 			awk -v sets="$sets" '{ n = $1; gsub(",", "", n); f = $0; sub(/.*[?]:/, "", f); sub(/ .*/, "", f);
 				printf "    %-24s %8d\n", f, n / sets }'
 	fi
@@ -129,7 +130,15 @@ for run in 1 2 3 4 5; do
 	times+=($(( $(date +%s%N) - start )))
 done
 frames=$(summary_field "$line" "frames in")
+sets=$(summary_field "$line" "estimate sets")
 median=$(printf '%s\n' "${times[@]}" | sort -n | sed -n 3p)
+out=$(mktemp)
+valgrind --tool=callgrind --callgrind-out-file="$out" "$gripd" --config "$top/conf/gripd-sim.conf" \
+	--input "$log" --output /dev/null --quiet >/dev/null 2>&1
+total=$(sed -n 's/^totals: *//p; s/^summary: *//p' "$out" | head -n 1)
+rm -f "$out"
+echo "  the long gripsim log, callgrind: $(( total / sets )) instructions per filter step," \
+	"$(( total / frames )) per input frame ($total / $sets estimate sets, $frames frames)"
 echo "  a long gripsim log (chicane60 after 600 s of warm-up, $frames frames):" \
 	"$(awk -v f="$frames" -v t="$median" 'BEGIN { printf "%.2f", f / (t * 1e-9) / 1e6 }') M frames/s" \
 	"(median of 5 runs; $(printf '%s\n' "${times[@]}" | awk '{ printf "%s%.3f", (NR > 1 ? " " : ""), $1 * 1e-9 }') s)"
